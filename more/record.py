@@ -269,8 +269,9 @@ def layout_tree(nodes: Iterable[Any], x_gap: float = 100.0, y_gap: float = 20.0)
 
     for r in roots:
         place(r)
-    for i in range(count):  # parent cycles: unreachable from any root
+    for i in range(count):  # parent cycles: unreachable from any root; cut the cycle at i
         if depth[i] < 0:
+            children[parent[i]].remove(i)
             parent[i] = -1
             place(i)
 
@@ -315,27 +316,26 @@ class NullRecorder:
     def flush(self) -> None:
         pass
 
-    def log_observation(self, obs: Any, step: int, timeline: str = "episode", **kwargs: Any) -> None:
+    # Each takes whatever the Recorder method of the same name takes (positional or keyword).
+    def log_observation(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def log_push(self, start_rc: Any, end_rc: Any, step: int, timeline: str = "episode", **kwargs: Any) -> None:
+    def log_push(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def log_grasp(
-        self, center_rc: Any, angle_rad: float, step: int, success: bool | None = None, **kwargs: Any
-    ) -> None:
+    def log_grasp(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def log_scalars(self, step: int, timeline: str = "episode", **values: Any) -> None:
+    def log_scalars(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def log_text(self, path: str, text: str, step: int, timeline: str = "episode", **kwargs: Any) -> None:
+    def log_text(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def log_tree_nodes(self, step: int, nodes: Iterable[Any], **kwargs: Any) -> None:
+    def log_tree_nodes(self, *args: Any, **kwargs: Any) -> None:
         pass
 
-    def clear(self, path: str, step: int, timeline: str = "episode", **kwargs: Any) -> None:
+    def clear(self, *args: Any, **kwargs: Any) -> None:
         pass
 
 
@@ -631,13 +631,16 @@ class Recorder:
 
         # nodes
         colors = [
-            CHOSEN_COLOR if c else (ROOT_COLOR if r else NODE_COLOR) for c, r in zip(chosen, is_root, strict=True)
+            CHOSEN_COLOR if c else (ROOT_COLOR if r else NODE_COLOR)
+            for c, r in zip(chosen, is_root, strict=True)
         ]
         radii = 2.0 + 4.0 * np.sqrt(visits / max_visits)
         labels = [f"{n.id} N={int(n.visits or 0)} Q={_fmt(n.value)}" for n in lay.nodes]
         self.rec.log(
             f"{tree_path}/nodes",
-            rr.Points2D(lay.xy, radii=radii, colors=colors, labels=labels, show_labels=show_labels, draw_order=2.0),
+            rr.Points2D(
+                lay.xy, radii=radii, colors=colors, labels=labels, show_labels=show_labels, draw_order=2.0
+            ),
         )
 
         # state image and its expanded actions
@@ -666,7 +669,9 @@ class Recorder:
                     vectors=ends - starts,
                     colors=arrow_colors,
                     radii=[1.5 if chosen[i] else 0.8 for i in picked],
-                    labels=[f"N={int(lay.nodes[i].visits or 0)} Q={_fmt(lay.nodes[i].value)}" for i in picked],
+                    labels=[
+                        f"N={int(lay.nodes[i].visits or 0)} Q={_fmt(lay.nodes[i].value)}" for i in picked
+                    ],
                     show_labels=show_labels,
                     draw_order=10.0,
                 ),
@@ -703,8 +708,12 @@ def default_blueprint(
             contents=["$origin/color", "$origin/target", "$origin/actions/**"],
         ),
         rrb.Horizontal(
-            rrb.Spatial2DView(name="Segmentation", origin=obs_path, contents=["$origin/seg", "$origin/actions/**"]),
-            rrb.Spatial2DView(name="Height", origin=obs_path, contents=["$origin/height", "$origin/actions/**"]),
+            rrb.Spatial2DView(
+                name="Segmentation", origin=obs_path, contents=["$origin/seg", "$origin/actions/**"]
+            ),
+            rrb.Spatial2DView(
+                name="Height", origin=obs_path, contents=["$origin/height", "$origin/actions/**"]
+            ),
         ),
         row_shares=[3, 2],
     )

@@ -52,8 +52,15 @@ def _observation(shift: int = 0) -> Observation:
 def _tree() -> list:
     nodes: list = [
         TreeNode(id=0, visits=10, value=0.5, chosen=True),
-        {"id": 1, "parent": 0, "visits": 6, "value": 0.7, "reward": 0.1, "action": ((70, 40), (70, 90)),
-         "chosen": True},
+        {
+            "id": 1,
+            "parent": 0,
+            "visits": 6,
+            "value": 0.7,
+            "reward": 0.1,
+            "action": ((70, 40), (70, 90)),
+            "chosen": True,
+        },
         {"id": 2, "parent": 0, "visits": 3, "value": 0.2, "reward": 0.0, "action": ((110, 100), (110, 150))},
         {"id": 3, "parent": 0, "visits": 1, "value": None, "action": ((160, 60), (120, 60))},
     ]
@@ -96,8 +103,14 @@ def test_recording_round_trips_entities(tmp_path: Path) -> None:
 
     printed = _rerun("rrd", "print", "-v", str(path))
     assert printed.returncode == 0, printed.stderr
-    for entity in ("episode/obs/color", "episode/obs/seg", "episode/obs/actions/push", "search/tree/nodes",
-                   "search/state/actions", "episode/scalars/q"):
+    for entity in (
+        "episode/obs/color",
+        "episode/obs/seg",
+        "episode/obs/actions/push",
+        "search/tree/nodes",
+        "search/state/actions",
+        "episode/scalars/q",
+    ):
         assert entity in printed.stdout, entity
 
     from rerun.chunk import RrdReader
@@ -108,14 +121,28 @@ def test_recording_round_trips_entities(tmp_path: Path) -> None:
     chunks = list(reader.stream())
     entities = {c.entity_path.lstrip("/") for c in chunks}
     expected = {
-        "episode/obs", "episode/obs/color", "episode/obs/height", "episode/obs/seg", "episode/obs/target",
-        "episode/obs/actions", "episode/obs/actions/push", "episode/obs/actions/grasp",
-        "episode/scalars/q", "episode/scalars/plan_s", "episode/scalars/success", "episode/text/log",
-        "search/tree/nodes", "search/tree/links", "search/state/color", "search/state/actions",
+        "episode/obs",
+        "episode/obs/color",
+        "episode/obs/height",
+        "episode/obs/seg",
+        "episode/obs/target",
+        "episode/obs/actions",
+        "episode/obs/actions/push",
+        "episode/obs/actions/grasp",
+        "episode/scalars/q",
+        "episode/scalars/plan_s",
+        "episode/scalars/success",
+        "episode/text/log",
+        "search/tree/nodes",
+        "search/tree/links",
+        "search/state/color",
+        "search/state/actions",
     }
     assert expected <= entities, expected - entities
     assert "episode/scalars/skipped" not in entities
-    timelines = {t for c in chunks if c.entity_path.lstrip("/") == "search/tree/nodes" for t in c.timeline_names}
+    timelines = {
+        t for c in chunks if c.entity_path.lstrip("/") == "search/tree/nodes" for t in c.timeline_names
+    }
     assert {"search", "episode"} <= timelines
     push_timelines = {
         t for c in chunks if c.entity_path.lstrip("/") == "episode/obs/actions/push" for t in c.timeline_names
@@ -130,7 +157,7 @@ def test_null_recorder_writes_nothing_and_matches_api(tmp_path: Path) -> None:
     with NullRecorder(path) as off:
         off.log_observation(None, 0)
         off.log_push((0, 0), (1, 1), 0)
-        off.log_grasp((0, 0), 0.0, 0, success=False)
+        off.log_grasp((0, 0), 0.0, 0, False, "episode", "episode/obs/actions/grasp")
         off.log_scalars(0, q=1.0)
         off.log_text("episode/text/x", "x", 0)
         off.log_tree_nodes(0, [{"id": 0}])
@@ -138,7 +165,9 @@ def test_null_recorder_writes_nothing_and_matches_api(tmp_path: Path) -> None:
     assert list(tmp_path.iterdir()) == []
 
     public = {n for n, _ in inspect.getmembers(Recorder, inspect.isfunction) if not n.startswith("_")}
-    null_public = {n for n, _ in inspect.getmembers(NullRecorder, inspect.isfunction) if not n.startswith("_")}
+    null_public = {
+        n for n, _ in inspect.getmembers(NullRecorder, inspect.isfunction) if not n.startswith("_")
+    }
     assert public == null_public
 
     t0 = time.perf_counter()
@@ -154,7 +183,9 @@ def test_import_is_cheap_and_null_recorder_never_imports_rerun() -> None:
         "n = r.make_recorder(None); n.log_scalars(0, q=1.0); n.close()\n"
         "assert 'rerun' not in sys.modules, 'rerun imported'\n"
     )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
     assert result.returncode == 0, result.stderr
 
 

@@ -50,6 +50,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -181,7 +182,7 @@ class Camera:
         w, h, n, f = self.width, self.height, self.near, self.far
         out = np.zeros((4, 4))
         out[0, 0] = 2.0 * self.fx / w
-        out[0, 2] = 1.0 - 2.0 * self.cx / w
+        out[0, 2] = 1.0 - 2.0 * (self.cx + 0.5) / w
         out[1, 1] = 2.0 * self.fy / h
         out[1, 2] = 2.0 * (self.cy + 1.0) / h - 1.0
         out[2, 2] = -(f + n) / (f - n)
@@ -259,25 +260,45 @@ def render(client: int, camera: Camera, rng: np.random.Generator | None = None) 
     rgb = np.asarray(rgba, dtype=np.uint8).reshape(h, w, 4)[..., :3].copy()
     depth = zbuffer_to_depth(np.asarray(zbuf).reshape(h, w), camera.near, camera.far)
     seg = np.asarray(seg).reshape(h, w).astype(np.int32)
+    depth = depth.astype(np.float32)
     if rng is not None and camera.rgb_std > 0:
-        noisy = rgb.astype(np.float64) + rng.normal(0.0, camera.rgb_std, rgb.shape)
+        noisy = rng.standard_normal(rgb.shape, dtype=np.float32) * np.float32(camera.rgb_std) + rgb
         rgb = np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
     if rng is not None and camera.depth_std > 0:
-        depth = depth + rng.normal(0.0, camera.depth_std, depth.shape)
-    return RGBD(rgb=rgb, depth=depth.astype(np.float32), seg=seg, camera=camera)
+        depth += rng.standard_normal(depth.shape, dtype=np.float32) * np.float32(camera.depth_std)
+    return RGBD(rgb=rgb, depth=depth, seg=seg, camera=camera)
+
+
+@lru_cache(maxsize=8)
+def _rays(camera: Camera) -> np.ndarray:
+    """``[H, W, 3]`` read-only world-frame ray of every pixel, scaled to unit optical-axis depth:
+    ``R @ ((u - cx) / fx, (v - cy) / fy, 1)``, so a pixel's point is ``position + depth * ray``."""
+    v, u = np.mgrid[0:camera.height, 0:camera.width].astype(np.float64)
+    cam = np.stack([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, np.ones_like(u)], axis=-1)
+    rays = cam @ camera.R.T
+    rays.flags.writeable = False
+    return rays
 
 
 def pointcloud(rgbd: RGBD, keep_background: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Back-project every pixel (§4 step 4).
+    """Back-project every pixel (§4 step 4): ``X = (u - cx) d / fx``, ``Y = (v - cy) d / fy``, ``Z = d``,
+    then ``p_world = R p_cam + position``.
 
     Returns ``(points, colors, ids)``: ``[N, 3]`` float64 world points, metres; ``[N, 3]`` uint8 colours;
-    ``[N]`` int32 body ids. Pixels where nothing was drawn (id -1) are dropped unless ``keep_background``.
+    ``[N]`` int32 body ids, in row-major pixel order. Pixels where nothing was drawn (id -1) are dropped
+    unless ``keep_background``.
     """
     cam = rgbd.camera
-    v, u = np.mgrid[0:cam.height, 0:cam.width]
-    keep = np.ones(rgbd.seg.shape, bool) if keep_background else rgbd.seg >= 0
-    points = cam.back_project(u[keep], v[keep], rgbd.depth[keep])
-    return points, rgbd.rgb[keep], rgbd.seg[keep]
+    rays = _rays(cam)
+    if keep_background:
+        depth, rays, colors, ids = rgbd.depth.reshape(-1), rays.reshape(-1, 3), rgbd.rgb.reshape(-1, 3), \
+            rgbd.seg.reshape(-1)
+    else:
+        keep = rgbd.seg >= 0
+        depth, rays, colors, ids = rgbd.depth[keep], rays[keep], rgbd.rgb[keep], rgbd.seg[keep]
+    points = rays * depth.astype(np.float64)[:, None]
+    points += cam.t
+    return points, colors, ids
 
 
 def _label_lookup(ids: np.ndarray, body_to_label: Mapping[int, int]) -> np.ndarray:

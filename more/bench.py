@@ -1,0 +1,116 @@
+"""Micro-benchmarks of the foundation (DESIGN §4 contract): ``python -m more.bench [--only NAME]``.
+
+Prints one ``name: value unit`` line per benchmark, the median over >= 50 repetitions, on the
+paper-case scenes (generated scenes when ``../shared`` is absent). Progress goes to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from more.actions import sample_pushes
+from more.cases import Case, generate_suite
+from more.grasp.analytic import AnalyticGrasp
+from more.scenes import paper_cases
+from more.sim.world import World
+
+REPS = 60
+
+
+def scenes() -> list[Case]:
+    """The paper's simple and train cases, or a generated suite of the same kinds."""
+    cases = paper_cases("simple") + paper_cases("train")
+    return cases or generate_suite(0, 10, "easy") + generate_suite(0, 30, "adversarial")
+
+
+def _median_ms(samples: list[float]) -> float:
+    return 1000 * statistics.median(samples)
+
+
+def _timed(fn: Callable[[], object]) -> float:
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
+def _cycle(world: World, cases: list[Case], reps: int):
+    """Yield (case index, observation) over ``reps`` loads that cycle through ``cases``."""
+    for k in range(reps):
+        world.load(cases[k % len(cases)])
+        yield k, world.observe()
+
+
+def bench_push(world: World, cases: list[Case]) -> float:
+    """restore + push (a sampled candidate) + settle + observe, ms."""
+    rng = np.random.default_rng(0)
+    out = []
+    for _, obs in _cycle(world, cases, REPS):
+        pushes = sample_pushes(obs, rng)
+        if not pushes:
+            continue
+        snap = world.snapshot()
+        push = pushes[0]
+
+        def once(push=push, snap=snap):
+            world.restore(snap)
+            world.push(*push.to_world(world.workspace))
+            world.observe()
+
+        out.append(_timed(once))
+    return _median_ms(out)
+
+
+def bench_observe(world: World, cases: list[Case]) -> float:
+    return _median_ms([_timed(world.observe) for _ in _cycle(world, cases, REPS)])
+
+
+def bench_sample(world: World, cases: list[Case]) -> float:
+    rng = np.random.default_rng(0)
+    return _median_ms([_timed(lambda obs=obs: sample_pushes(obs, rng)) for _, obs in _cycle(world, cases, REPS)])
+
+
+def bench_grasp_check(world: World, cases: list[Case]) -> float:
+    grasp = AnalyticGrasp()
+    return _median_ms([_timed(lambda obs=obs: grasp.evaluate(obs)) for _, obs in _cycle(world, cases, REPS)])
+
+
+def bench_snapshot_restore(world: World, cases: list[Case]) -> float:
+    out = []
+    for _ in _cycle(world, cases, REPS):
+        out.append(_timed(lambda: world.restore(world.snapshot())))
+    return _median_ms(out)
+
+
+BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
+    "push_ms": bench_push,
+    "observe_ms": bench_observe,
+    "sample_ms": bench_sample,
+    "grasp_check_ms": bench_grasp_check,
+    "snapshot_restore_ms": bench_snapshot_restore,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m more.bench", description=__doc__.splitlines()[0])
+    ap.add_argument("--only", choices=sorted(BENCHES), action="append", help="run just this benchmark (repeatable)")
+    args = ap.parse_args(argv)
+    cases = scenes()
+    world = World()
+    try:
+        for name in args.only or list(BENCHES):
+            print(f"[bench] {name} on {len(cases)} scenes ...", file=sys.stderr, flush=True)
+            value = BENCHES[name](world, cases)
+            print(f"{name}: {value:.3f} ms", flush=True)
+    finally:
+        world.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
