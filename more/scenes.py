@@ -3,6 +3,7 @@ the physics check that makes a generated arrangement adversarial (its target nee
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,15 +21,34 @@ def paper_cases(folder: str = "simple") -> list[Case]:
     return load_dir(path) if path.is_dir() else []
 
 
-def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0.8) -> Callable[[Case], bool]:
+def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0.8,
+                       orientations: int = 8) -> Callable[[Case], bool]:
     """A generator ``accept`` check: the arrangement settles without blow-up, keeps every block in
-    the workspace, and its target is *not* graspable (best score <= ``threshold``) at the start."""
+    the workspace, its target is *not* graspable by ``grasp`` (best score <= ``threshold``), and no
+    simulated grasp frees it either -- at the evaluator's best pose, nor at the target's centre at
+    any of ``orientations`` jaw angles. The analytic check alone is conservative (its finger
+    footprint is wider than the pads), so without the physical check some "adversarial" targets
+    could be grasped straight away."""
 
     def accept(case: Case) -> bool:
         world.load(case)
         if world.blown_up() or world.outside():
             return False
-        return grasp.evaluate(world.observe()).score <= threshold
+        obs = world.observe()
+        best = grasp.evaluate(obs)
+        if best.score > threshold:
+            return False
+        start = world.snapshot()
+        top = float(obs.height[obs.target_mask].max())
+        centre = world.positions()[world.target_index, :2]
+        tries = [(best.world_xy(world.workspace), best.angle)]
+        tries += [(centre, k * math.pi / orientations) for k in range(orientations)]
+        for xy, angle in tries:
+            world.restore(start)
+            if world.grasp(xy, angle, top).success:
+                return False
+        world.restore(start)
+        return True
 
     return accept
 

@@ -16,6 +16,7 @@ from more.sim.camera import (
     ORACLE,
     ORACLE_FAST,
     REALSENSE_D455,
+    RGBD,
     Camera,
     euler_to_matrix,
     heightmap_from_rgbd,
@@ -25,6 +26,7 @@ from more.sim.camera import (
     zbuffer_to_depth,
 )
 from more.sim.gripper import PAD_GAP_OPEN
+from more.sim.workspace import WORKSPACE
 from more.sim.world import World
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper-cases"
@@ -150,6 +152,17 @@ def test_realsense_sees_the_scene(world, path):
     noisy = observe_camera(world, REALSENSE_D455, np.random.default_rng(0))
     assert iou(ras.object_mask, noisy.object_mask) >= 0.7
     assert iou(ras.target_mask, noisy.target_mask) >= 0.7
+    for label in range(1, world.n_objects + 1):
+        assert iou(ras.seg == label, noisy.seg == label) >= 0.6, label
+    # Heights: each cell keeps its highest of a few noisy samples, about +1 sigma (3 mm) high.
+    both = ras.object_mask & (ras.seg == noisy.seg)
+    diff = noisy.height[both] - ras.height[both]
+    assert 0.0 < np.median(diff) < 0.005 and np.median(np.abs(diff)) < 0.005
+    # Noisy depth lifts some floor points into the box: they are height, never label, and stay black.
+    bare = ~noisy.object_mask
+    assert (noisy.height[bare] > 0).mean() > 0.3 and (noisy.color[bare] == 0).all()
+    clean = observe_camera(world, REALSENSE_D455)
+    assert (clean.height[~clean.object_mask] == 0).all()
 
 
 def test_realsense_noise_only_with_rng(world):
@@ -248,3 +261,31 @@ def test_gripper_is_invisible_when_parked_and_seen_over_the_workspace(world):
         world.gripper.park()
     obs = observe_camera(world)
     assert (obs.height[obs.seg == 0] == 0).all()
+
+
+def test_highest_point_wins_each_cell_and_the_box_crops():
+    # A synthetic frame: 1 mm pixels at 1 m depth, so 2x2 pixels share each 2 mm cell.
+    cam = Camera.from_euler(8, 8, 1000.0, 1000.0, 3.5, 3.5, (0.5, 0.0, 1.0), near=0.1, far=2.0)
+    depth = np.full((8, 8), 1.0 + 0.0004, np.float32)  # the floor, 0.4 mm below the table: cropped
+    seg = np.full((8, 8), 9, np.int32)
+    rgb = np.full((8, 8, 3), 200, np.uint8)
+    depth[0, 0], seg[0, 0] = 1.0 - 0.030, 5  # two bodies in one cell: the higher one must win
+    depth[0, 1], seg[0, 1] = 1.0 - 0.020, 6
+    depth[1, 0], seg[1, 0] = 1.0 - 0.025, 5
+    depth[7, 7], seg[7, 7] = 1.0 - 0.6, 5  # above the workspace box (z 0.6 > 0.4): cropped
+    depth[7, 6], seg[7, 6] = 1.0 - 0.010, -1  # nothing drawn here: dropped
+    frame = RGBD(rgb=rgb, depth=depth, seg=seg, camera=cam)
+    obs = heightmap_from_rgbd(frame, body_to_label={5: 1, 6: 2}, table_ids=(9,))
+    r, c = WORKSPACE.world_to_pix(cam.back_project(1, 0, depth[0, 1])[:2])
+    assert (WORKSPACE.world_to_pix(cam.back_project(0, 1, depth[1, 0])[:2]) == (r, c)).all()
+    occupied = np.argwhere(obs.height > 0)
+    assert [tuple(x) for x in occupied] == [(r, c)]
+    assert obs.seg[r, c] == 1 and obs.target_mask.sum() == 1
+    assert math.isclose(float(obs.height[r, c]), 0.030 + 0.0001, abs_tol=1e-6)
+    assert (obs.color[obs.height == 0] == 0).all() and (obs.color[r, c] == 200).all()
+    # Lift the floor into the box: it counts as surface (height, label 0) but is painted black.
+    frame2 = RGBD(rgb=rgb, depth=np.where(seg == 9, np.float32(1.0 - 0.002), depth), seg=seg, camera=cam)
+    obs2 = heightmap_from_rgbd(frame2, body_to_label={5: 1, 6: 2}, table_ids=(9,))
+    floor = (obs2.seg == 0) & (obs2.height > 0)
+    assert floor.sum() >= 9 and np.allclose(obs2.height[floor], 0.0021, atol=1e-6)
+    assert (obs2.color[floor] == 0).all()

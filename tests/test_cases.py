@@ -22,17 +22,8 @@ BLUE = PALETTE[0]
 GOOD = "cube.urdf 0.3 0.47 0.65 0.5 0.0 0.0235 0 0 0"
 
 
-def _needs_unbuilt_shape(path: Path) -> bool:
-    names = {line.split()[0].removesuffix(".urdf") for line in path.read_text().splitlines() if line.strip()}
-    return not names <= set(SHAPES)
-
-
 def _paper_params() -> list:
-    # testo06 uses half-cylinder.urdf, which more.sim.blocks does not build yet; strict xfail turns into a
-    # failure as soon as the shape exists, so this mark cannot outlive the gap it documents.
-    mark = pytest.mark.xfail(raises=CaseError, strict=True, reason="shape missing from blocks.SHAPES")
-    return [pytest.param(p, id=f"{p.parent.name}/{p.name}", marks=[mark] if _needs_unbuilt_shape(p) else [])
-            for p in PAPER_FILES]
+    return [pytest.param(p, id=f"{p.parent.name}/{p.name}") for p in PAPER_FILES]
 
 
 def _skip_without_paper() -> None:

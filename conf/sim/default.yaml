@@ -1,6 +1,7 @@
 # Simulation settings (more/sim/config.py documents each; sources: reference-facts §1, §5, DESIGN §3).
 _target_: more.sim.config.SimConfig
 gui: false
+visuals: false
 time_step: 0.004166666666666667
 solver_iterations: 10
 object_mass: 0.1

@@ -13,7 +13,7 @@ Frames and units (metres, radians, pixels):
   columns are the camera x, y, z axes expressed in the world. A world point is
   ``p_world = R @ p_cam + position``.
 * **Pixels**: ``u`` = column (0 .. width-1), ``v`` = row (0 .. height-1), row 0 at the top of the image;
-  integer ``(u, v)`` is the *centre* of a pixel. The pinhole model is ``u = fx X / Z + cx``,
+  integer ``(u, v)`` is the point a pixel samples (its centre). The pinhole model is ``u = fx X / Z + cx``,
   ``v = fy Y / Z + cy`` and back-projection ``X = (u - cx) Z / fx``, ``Y = (v - cy) Z / fy`` (§4 step 4).
 * **Depth** is Z, the distance along the optical axis (not along the ray), metres.
 
@@ -36,13 +36,15 @@ Asking that sample to be the pinhole point ``(u, v)`` gives ``x_ndc = 2 u / W - 
 with ``n, f`` the near and far planes. With ``fx = fy``, ``cx = W/2`` and ``cy = H/2 - 1`` it is
 PyBullet's FOV matrix (which PyBullet computes in float32: its depth rows differ by 1e-5 relative
 for the oracle's near/far). A rendered edge then lands on the pixel the pinhole model predicts.
-The depth rows are OpenGL's standard ones, so the z-buffer value ``zb`` in [0, 1] converts to metric depth as ``d = 2 n f / (f + n - (2 zb - 1)(f - n))`` (§4 step 3).
-The view matrix is the eye-from-world transform ``diag(1, -1, -1) [R^T | -R^T position]``. PyBullet
-takes both matrices as 16 floats in column-major (OpenGL) order.
+The depth rows are OpenGL's standard ones, so the z-buffer value ``zb`` in [0, 1] converts to
+metric depth as ``d = 2 n f / (f + n - (2 zb - 1)(f - n))`` (§4 step 3). The view matrix is the
+eye-from-world transform ``diag(1, -1, -1) [R^T | -R^T position]``. PyBullet takes both matrices as
+16 floats in column-major (OpenGL) order.
 
-Cost (2 shared CPU cores, a 4-10 block scene): the reference oracle at 640x480 renders in about
-65-130 ms, ``ORACLE_FAST`` (288x288 crop, same pixel size) in about 35 ms, the 1280x720 RealSense in
-about 250 ms; ``World.observe`` rasterises in about a millisecond.
+Cost, measured on 2 shared CPU cores over 20 paper cases (4-11 blocks), median: ``ORACLE`` (640x480)
+renders in 58 ms and ``observe_camera`` takes 83 ms; ``ORACLE_FAST`` (the same pixels cropped to the
+workspace, 288x288) 18 ms and 25 ms; ``REALSENSE_D455`` (1280x720) 186 ms and 327 ms with noise;
+``World.observe`` rasterises in 0.7 ms. Under load from other processes these double.
 """
 
 from __future__ import annotations
@@ -51,12 +53,16 @@ import math
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from more.sim.bullet import p
 from more.sim.observation import Observation
 from more.sim.workspace import WORKSPACE, Workspace
+
+if TYPE_CHECKING:
+    from more.sim.world import World
 
 LOOKING_DOWN = (0.0, math.pi, -math.pi / 2)
 """The reference's camera orientation, Euler (roll, pitch, yaw), radians, PyBullet fixed-axis XYZ:
@@ -86,7 +92,7 @@ class Camera:
         fx, fy: focal lengths, pixels. cx, cy: principal point, pixels (pixel-centre convention).
         position: optical centre, metres, world frame.
         rotation: world-from-camera rotation matrix (rows of a 3x3), camera frame x right, y down,
-            z forward. Build from Euler angles with ``Camera.from_euler``.
+            z forward; default ``LOOKING_DOWN``. Build from Euler angles with ``Camera.from_euler``.
         near, far: clipping planes, metres along the optical axis.
         rgb_std: standard deviation of additive Gaussian colour noise, 0-255 units.
         depth_std: standard deviation of additive Gaussian depth noise, metres.
@@ -99,7 +105,7 @@ class Camera:
     cx: float
     cy: float
     position: tuple[float, float, float]
-    rotation: Matrix3 = field(default=((0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)))
+    rotation: Matrix3 = field(default=((0.0, 1.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.0, -1.0)))  # LOOKING_DOWN
     near: float = 0.01
     far: float = 10.0
     rgb_std: float = 0.0
@@ -178,11 +184,12 @@ class Camera:
         return out
 
     def projection_matrix(self) -> np.ndarray:
-        """``[4, 4]`` OpenGL projection matrix from fx, fy, cx, cy, near, far (module docstring), row-major."""
+        """``[4, 4]`` OpenGL projection matrix from fx, fy, cx, cy, near, far (see the module docstring),
+        row-major."""
         w, h, n, f = self.width, self.height, self.near, self.far
         out = np.zeros((4, 4))
         out[0, 0] = 2.0 * self.fx / w
-        out[0, 2] = 1.0 - 2.0 * (self.cx + 0.5) / w
+        out[0, 2] = 1.0 - 2.0 * self.cx / w
         out[1, 1] = 2.0 * self.fy / h
         out[1, 2] = 2.0 * (self.cy + 1.0) / h - 1.0
         out[2, 2] = -(f + n) / (f - n)
@@ -214,8 +221,10 @@ the 640x480 image covers x 0.5 +- 0.38 m (rows) and y +- 0.51 m (columns). No no
 ORACLE_FAST = Camera.from_euler(288, 288, 63e4, 63e4, 144.0, 144.0, (0.5, 0.0, 1000.0), LOOKING_DOWN,
                                 near=999.7, far=1001.0)
 """The oracle cropped to the workspace: same pose and focal length (1.59 mm per pixel, at least one
-pixel centre in every 2 mm cell), 288x288 pixels = 0.457 m square centred on the workspace (0.448 m),
-principal point at the image centre. About 3.7x fewer pixels than ``ORACLE``; same heightmap."""
+pixel in every 2 mm cell), 288x288 pixels covering x 0.2714..0.7270 m and y -0.2286..0.2270 m (the
+workspace: x 0.276..0.724, y +-0.224). Its principal point (144, 144) makes pixel (u, v) sample exactly where
+``ORACLE``'s pixel (u + 176, v + 96) does, so the heightmap is the oracle's (identical on the paper
+cases tried) from 3.7x fewer pixels."""
 
 REALSENSE_D455 = Camera.from_euler(1280, 720, 634.72, 634.118, 644.216, 368.458, (0.5, 0.0, 0.7),
                                    LOOKING_DOWN, near=0.01, far=2.0, rgb_std=3.0, depth_std=0.003)
@@ -269,7 +278,7 @@ def render(client: int, camera: Camera, rng: np.random.Generator | None = None) 
     return RGBD(rgb=rgb, depth=depth, seg=seg, camera=camera)
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=4)
 def _rays(camera: Camera) -> np.ndarray:
     """``[H, W, 3]`` read-only world-frame ray of every pixel, scaled to unit optical-axis depth:
     ``R @ ((u - cx) / fx, (v - cy) / fy, 1)``, so a pixel's point is ``position + depth * ray``."""
@@ -323,8 +332,10 @@ def heightmap_from_rgbd(rgbd: RGBD, workspace: Workspace = WORKSPACE,
     with ``Workspace.world_to_pix`` (cell corner convention); in each cell the highest point wins and
     carries its height (``z - workspace.table_z``, metres), colour and label. The label is
     ``body_to_label[id]``, 0 for any other body (the floor, the gripper). Points of ``table_ids`` keep
-    their height but are painted black, like the reference's black table (only noisy depth lifts the
-    floor, 0.4 mm below ``z_min``, into the box). Empty cells: height 0, black, label 0.
+    their height but are painted black, like the reference's black table. ``World``'s floor lies 0.4 mm
+    below ``z_min``, so bare table reads 0 as in ``World.observe`` (the reference's visual table at z = 0
+    reads 0.0001); only noisy depth lifts floor points into the box. Empty cells: height 0, black,
+    label 0.
     """
     points, colors, ids = pointcloud(rgbd)
     h, w = workspace.shape
@@ -351,7 +362,8 @@ def heightmap_from_rgbd(rgbd: RGBD, workspace: Workspace = WORKSPACE,
                        target_label=target_label)
 
 
-def observe_camera(world, camera: Camera = ORACLE, rng: np.random.Generator | None = None) -> Observation:
+def observe_camera(world: World, camera: Camera = ORACLE,
+                   rng: np.random.Generator | None = None) -> Observation:
     """Heightmap of a ``more.sim.world.World`` through a rendered camera instead of rasterising.
 
     The k-th block (``world.blocks[k].body``) gets label ``k + 1`` and the target label is

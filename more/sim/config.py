@@ -11,6 +11,9 @@ class SimConfig:
 
     Attributes:
         gui: open the PyBullet GUI instead of DIRECT.
+        visuals: give the blocks coloured visual shapes, for camera rendering (``more.sim.camera``)
+            and the GUI. Off in planning worlds: visual meshes make every restore 2x dearer, and
+            the heightmap is rasterised from geometry anyway.
         time_step: physics step, seconds. 1/240: larger steps penetrate or never settle (DESIGN §3).
         solver_iterations: 10 deviates < 1 mm mean from the reference's 50 (DESIGN §3) at 1/5 the cost.
         object_mass: kg. object_friction / rolling / spinning: PyBullet friction coefficients.
@@ -35,6 +38,7 @@ class SimConfig:
     """
 
     gui: bool = False
+    visuals: bool = False
     time_step: float = 1.0 / 240.0
     solver_iterations: int = 10
     object_mass: float = 0.1
