@@ -7,6 +7,8 @@ STAMP  := $(VENV)/.installed
 TORCH  ?= torch==2.13.0
 
 export DVC_NO_ANALYTICS := 1
+# dvc.yaml stages call `python`: make it the project's interpreter
+export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
 .PHONY: setup demo test test-all bench lint clean
