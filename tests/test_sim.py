@@ -193,3 +193,18 @@ def test_pybullet_import_prints_nothing_on_stdout():
     out = subprocess.run([sys.executable, "-c", "import more.sim.world; more.sim.world.World().close()"],
                          capture_output=True, text=True, check=True)
     assert out.stdout == ""
+
+
+def test_push_candidates_on_the_paper_cases_match_the_reference_count(world):
+    files = paper_files("simple")
+    require(files)
+    from more.actions import sample_pushes
+
+    rng = np.random.default_rng(0)
+    counts = []
+    for path in files:
+        world.load(cases.load(path))
+        counts.append(len(sample_pushes(world.observe(), rng)))
+    # reference-facts §6: 16-38 candidates per state, mean 22.8, on the paper's test cases
+    assert 12 <= min(counts) and max(counts) <= 45
+    assert 16 <= np.mean(counts) <= 30
