@@ -109,8 +109,6 @@ class AnalyticGrasp:
         # grasp centres: target pixels, in crop coordinates (x = col, y = row)
         pts = np.stack([cols_c - (cc - half), rows_c - (cr - half), np.ones_like(rows_c)], axis=1).astype(float)
 
-        area = (2 * cfg.finger_half_width + 1) * (cfg.finger_outer - cfg.finger_inner + 1) * 2
-        window = (2 * cfg.window_half_rows + 1) * (2 * cfg.window_half_cols + 1)
         # prefer grasps near the target's middle among equals (deterministic, more stable in sim)
         tie = 1e-4 * d[near] / (1.0 + cfg.centre_radius)
         best = (-1.0, 0, 0)
@@ -119,38 +117,41 @@ class AnalyticGrasp:
             m = cv2.getRotationMatrix2D(centre, math.degrees(i * math.pi / (N_ORIENTATIONS // 2)), 1.0)
             rot = cv2.warpAffine(crop, m, crop.shape[1::-1], flags=cv2.INTER_NEAREST,
                                  borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-            occ_sum = cv2.integral(rot[..., 0])
-            oth_sum = cv2.integral(rot[..., 1])
-            rc = np.rint(pts @ m.T).astype(int)  # rotated (x, y) of each grasp centre
-            x, y = rc[:, 0], rc[:, 1]
+            xy = np.rint(pts @ m.T).astype(int)  # rotated (x, y) of each grasp centre
+            q = self._scores(rot, xy[:, 0], xy[:, 1]) - tie
+            k = int(np.argmax(q))
+            if q[k] > best[0]:
+                best = (float(q[k]), i, k)
+        score, i, k = best
+        return GraspEstimate(score + float(tie[k]), int(rows_c[k]), int(cols_c[k]), i)
 
-            def box(s, dy0, dy1, dx0, dx1, x=x, y=y):  # inclusive offsets
-                return s[y + dy1 + 1, x + dx1 + 1] - s[y + dy0, x + dx1 + 1] - s[y + dy1 + 1, x + dx0] + s[y + dy0, x + dx0]
+    def _scores(self, rot: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Scores of grasp centres (x = col, y = row) in ``rot`` (channels: occupied, other objects,
+        target), a crop rotated so the jaw closes along the columns."""
+        cfg = self.config
+        occ_sum = cv2.integral(rot[..., 0])
+        oth_sum = cv2.integral(rot[..., 1])
 
-            def fingers(grow: int) -> np.ndarray:
-                a, b, hw = cfg.finger_inner - grow, cfg.finger_outer + grow, cfg.finger_half_width + grow
-                return box(occ_sum, -hw, hw, -b, -a) + box(occ_sum, -hw, hw, a, b)
+        def fingers(grow: int) -> np.ndarray:
+            a, b, hw = cfg.finger_inner - grow, cfg.finger_outer + grow, cfg.finger_half_width + grow
+            return _box(occ_sum, x, y, -hw, hw, -b, -a) + _box(occ_sum, x, y, -hw, hw, a, b)
 
-            occ0 = fingers(0)
-            clearance = np.zeros(len(x))
-            free = occ0 == 0
-            for k in range(1, cfg.clearance_px + 1):
-                free = free & (fingers(k) == 0)
-                clearance += free
-            q = np.where(occ0 == 0,
-                         cfg.feasible_score + cfg.clearance_bonus * clearance / cfg.clearance_px,
-                         cfg.infeasible_max * (1.0 - occ0 / area) ** 2)
-            q = np.where(self._stable_contacts(rot[..., 2], x, y), q, cfg.unstable_factor * q)
-            others = box(oth_sum, -cfg.window_half_rows, cfg.window_half_rows,
-                         -cfg.window_half_cols, cfg.window_half_cols)
-            q = np.where(others > window * cfg.zero_fraction, 0.0,
-                         np.where(others > window * cfg.halve_fraction, 0.5 * q, q))
-            k = int(np.argmax(q - tie))
-            if q[k] - tie[k] > best[0]:
-                best = (float(q[k] - tie[k]), i, k)
-        i, k = best[1], best[2]
-        score = float(best[0] + tie[k])
-        return GraspEstimate(score, int(rows_c[k]), int(cols_c[k]), i)
+        occ0 = fingers(0)
+        clearance = np.zeros(len(x))
+        free = occ0 == 0
+        for k in range(1, cfg.clearance_px + 1):
+            free = free & (fingers(k) == 0)
+            clearance += free
+        area = (2 * cfg.finger_half_width + 1) * (cfg.finger_outer - cfg.finger_inner + 1) * 2
+        q = np.where(occ0 == 0,
+                     cfg.feasible_score + cfg.clearance_bonus * clearance / cfg.clearance_px,
+                     cfg.infeasible_max * (1.0 - occ0 / area) ** 2)
+        q = np.where(self._stable_contacts(rot[..., 2], x, y), q, cfg.unstable_factor * q)
+        others = _box(oth_sum, x, y, -cfg.window_half_rows, cfg.window_half_rows,
+                      -cfg.window_half_cols, cfg.window_half_cols)
+        window = (2 * cfg.window_half_rows + 1) * (2 * cfg.window_half_cols + 1)
+        return np.where(others > window * cfg.zero_fraction, 0.0,
+                        np.where(others > window * cfg.halve_fraction, 0.5 * q, q))
 
     def _stable_contacts(self, target: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """For grasp centres (x = col, y = row) in a frame where the jaw closes along the columns:
@@ -171,3 +172,9 @@ class AnalyticGrasp:
             edge = np.minimum(prof[:, 0], prof[:, -1])
             ok &= ~(prof[:, hw] - edge > limit)  # no target on the centre line: judged by the edges only
         return ok
+
+
+def _box(s: np.ndarray, x: np.ndarray, y: np.ndarray, dy0: int, dy1: int, dx0: int, dx1: int) -> np.ndarray:
+    """Sums over the boxes rows y+dy0..y+dy1, cols x+dx0..x+dx1 (inclusive) of the image whose
+    integral image is ``s``."""
+    return s[y + dy1 + 1, x + dx1 + 1] - s[y + dy0, x + dx1 + 1] - s[y + dy1 + 1, x + dx0] + s[y + dy0, x + dx0]

@@ -11,16 +11,20 @@ import math
 import os
 import tempfile
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from more.sim.blocks import SHAPES, BlockShape, mesh_obj_text, shape_from_file_name
+from more.sim.blocks import BlockShape, mesh_obj_text, shape_from_file_name
 from more.sim.bullet import connect, p
 from more.sim.config import SimConfig
 from more.sim.gripper import PAD_GAP_CLOSED, PAD_GAP_OPEN, Gripper
 from more.sim.heightmap import PlacedBlock, rasterise
 from more.sim.observation import Observation
 from more.sim.workspace import WORKSPACE, Workspace
+
+if TYPE_CHECKING:  # more.cases imports more.sim: no runtime import back
+    from more.cases import Case
 
 FLOOR_Z = -0.0005
 """Top of the collision floor, metres (reference-facts §1)."""
@@ -73,7 +77,13 @@ class _Block:
 
 @dataclass
 class World:
-    """A PyBullet world with the blocks of one case. Create one per use (execution, planning)."""
+    """A PyBullet world with the blocks of one case. Create one per use (execution, planning).
+
+    Attributes:
+        blocks: the case's objects in file order (``.body`` PyBullet id, ``.shape``, ``.rgb`` 0-255).
+        target_index: index of the target in ``blocks``; its seg label is ``target_index + 1``.
+        steps: physics steps taken since creation (a diagnostic).
+    """
 
     config: SimConfig = field(default_factory=SimConfig)
     workspace: Workspace = WORKSPACE
@@ -106,7 +116,7 @@ class World:
         self._shape_ids: dict[str, tuple[int, int]] = {}
 
     # --- scene --------------------------------------------------------------------------------
-    def load(self, case) -> int:
+    def load(self, case: Case) -> int:
         """Replace the scene by ``case``'s objects (a ``more.cases.Case``), placed at their poses, then
         settled. Returns the settling steps spent."""
         self._reset_physics()
@@ -289,20 +299,26 @@ class World:
         return ActionOutcome(True, "", steps, outside=self.outside(), **kw)
 
     def _move(self, start: np.ndarray, end: np.ndarray, yaw: float, speed: float,
+              gap: tuple[float, float] | None = None, pad_force: float | None = None,
               stop_on_force: float | None = None) -> int:
-        """Drive the tip in a straight line at ``speed`` m/s; stop early on a contact force above
-        ``stop_on_force`` newtons. Returns the steps taken."""
-        dist = float(np.linalg.norm(end - start))
-        n = max(1, math.ceil(dist / (speed * self.config.time_step)))
+        """Drive the tip from ``start`` to ``end`` (metres, world) and the pad gap from ``gap[0]`` to
+        ``gap[1]`` (metres; unchanged if None) in a straight line, tip and pads at most ``speed`` m/s,
+        constraint force ``pad_force`` (newtons, default ``gripper_force``). Stops early when the
+        contact force on the pads exceeds ``stop_on_force`` newtons (the force guard). Returns the
+        steps taken."""
+        g0, g1 = gap if gap is not None else (self.gripper.gap, self.gripper.gap)
+        travel = max(float(np.linalg.norm(end - start)), abs(g1 - g0))
+        n = max(1, math.ceil(travel / (speed * self.config.time_step)))
         for k in range(1, n + 1):
-            target = start + (end - start) * (k / n)
-            self.gripper.drive(target, yaw)
+            f = k / n
+            self.gripper.drive(start + (end - start) * f, yaw, g0 + (g1 - g0) * f, pad_force=pad_force)
             self.step()
             if stop_on_force is not None and k % 4 == 0 and self.gripper.contact_force() > stop_on_force:
                 return k
         return n
 
-    def push(self, start_xy: np.ndarray | tuple[float, float], end_xy: np.ndarray | tuple[float, float]) -> ActionOutcome:
+    def push(self, start_xy: np.ndarray | tuple[float, float],
+             end_xy: np.ndarray | tuple[float, float]) -> ActionOutcome:
         """Push in a straight line from ``start_xy`` to ``end_xy`` (metres, world) with the closed
         fingers side by side across the push direction, pad bottoms ``push_z`` above the table
         (reference-facts §5); then retract and settle."""
@@ -339,27 +355,20 @@ class World:
             return ActionOutcome(False, "start_in_collision")
         steps = self._move(top, bottom, yaw, cfg.move_speed, stop_on_force=cfg.guard_force)
         g.set_spinning_friction(cfg.pad_spinning)
-        # Close: pads move together under a limited force and stop on whatever is between them.
-        n_close = math.ceil((PAD_GAP_OPEN - PAD_GAP_CLOSED) / (cfg.move_speed * cfg.time_step))
-        for k in range(1, n_close + 1):
-            g.drive(g.tip, yaw, PAD_GAP_OPEN + (PAD_GAP_CLOSED - PAD_GAP_OPEN) * k / n_close, pad_force=cfg.finger_force)
-            self.step()
-        self.step(20)
-        steps += n_close + 20
+        # Close: the pads move together under a limited force and stop on whatever is between them.
         here = g.tip.copy()
+        steps += self._move(here, here, yaw, cfg.move_speed, (PAD_GAP_OPEN, PAD_GAP_CLOSED), cfg.finger_force)
+        self.step(20)
         lift = np.array([here[0], here[1], cfg.lift_height])
-        n_lift = max(1, math.ceil(float(np.linalg.norm(lift - here)) / (cfg.move_speed * cfg.time_step)))
-        for k in range(1, n_lift + 1):
-            g.drive(here + (lift - here) * k / n_lift, yaw, PAD_GAP_CLOSED, pad_force=cfg.finger_force)
-            self.step()
-        steps += n_lift
+        steps += 20 + self._move(here, lift, yaw, cfg.move_speed, pad_force=cfg.finger_force)
         pos = self.positions()
         held = tuple(int(i) for i in np.flatnonzero(pos[:, 2] > cfg.grasp_success_height))
         success = self.target_index in held and g.measured_gap() > PAD_GAP_CLOSED + 0.002
         c = self.client
         for i in held:  # whatever was lifted leaves the table, as the reference drops it off the table
             b = self.blocks[i].body
-            p.resetBasePositionAndOrientation(b, (BIN[0], BIN[1] + 0.06 * i, BIN[2]), (0, 0, 0, 1), physicsClientId=c)
+            p.resetBasePositionAndOrientation(b, (BIN[0], BIN[1] + 0.06 * i, BIN[2]), (0, 0, 0, 1),
+                                              physicsClientId=c)
             p.resetBaseVelocity(b, (0, 0, 0), (0, 0, 0), physicsClientId=c)
         g.set_spinning_friction(0.0)
         g.park()
@@ -378,4 +387,4 @@ class World:
         self.close()
 
 
-__all__ = ["World", "Snapshot", "ActionOutcome", "SHAPES", "FLOOR_Z"]
+__all__ = ["World", "Snapshot", "ActionOutcome", "FLOOR_Z"]
