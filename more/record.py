@@ -52,7 +52,7 @@ from collections.abc import Iterable, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
 
@@ -287,19 +287,10 @@ def _fmt(value: float | None) -> str:
 # --- recorders -----------------------------------------------------------------------------------------
 
 
-class NullRecorder:
-    """Recording off: every method of :class:`Recorder`, doing nothing (no rerun import, no file).
+class _ClosesOnExit:
+    """Context-manager protocol shared by both recorders: ``with`` closes."""
 
-    Accepts and ignores the recorder's constructor arguments, so the two are interchangeable.
-    """
-
-    enabled = False
-    path: Path | None = None
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def __enter__(self) -> NullRecorder:
+    def __enter__(self) -> Self:
         return self
 
     def __exit__(
@@ -311,35 +302,34 @@ class NullRecorder:
         self.close()
 
     def close(self) -> None:
+        raise NotImplementedError
+
+
+class NullRecorder(_ClosesOnExit):
+    """Recording off: every method of :class:`Recorder`, doing nothing (no rerun import, no file).
+
+    Accepts and ignores the recorder's constructor arguments, so the two are interchangeable.
+    """
+
+    enabled = False
+    path: Path | None = None
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        pass
+
+    def close(self) -> None:
         pass
 
     def flush(self) -> None:
         pass
 
-    # Each takes whatever the Recorder method of the same name takes (positional or keyword).
-    def log_observation(self, *args: Any, **kwargs: Any) -> None:
-        pass
+    def _ignore(self, *args: Any, **kwargs: Any) -> None:
+        """Takes whatever the ``Recorder`` method of the same name takes, and does nothing."""
 
-    def log_push(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def log_grasp(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def log_scalars(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def log_text(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def log_tree_nodes(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def clear(self, *args: Any, **kwargs: Any) -> None:
-        pass
+    log_observation = log_push = log_grasp = log_scalars = log_text = log_tree_nodes = clear = _ignore
 
 
-class Recorder:
+class Recorder(_ClosesOnExit):
     """One ``rr.RecordingStream`` streaming to one ``.rrd`` file.
 
     Args:
@@ -376,17 +366,6 @@ class Recorder:
         self._closed = False
 
     # --- lifecycle ------------------------------------------------------------------------------------
-    def __enter__(self) -> Recorder:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
     def flush(self) -> None:
         """Push buffered rows to the file (it stays open)."""
         if not self._closed:

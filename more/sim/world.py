@@ -317,6 +317,16 @@ class World:
                 return k
         return n
 
+    def _place_gripper(self, tip: np.ndarray, yaw: float, gap: float) -> bool:
+        """Teleport the gripper to its start pose (the only teleport of an action); False, with the
+        gripper parked again, when a pad would start inside or touching a block."""
+        self.gripper.teleport(tip, yaw, gap)
+        p.performCollisionDetection(physicsClientId=self.client)
+        if self.gripper.touching(self.bodies):
+            self.gripper.park()
+            return False
+        return True
+
     def push(self, start_xy: np.ndarray | tuple[float, float],
              end_xy: np.ndarray | tuple[float, float]) -> ActionOutcome:
         """Push in a straight line from ``start_xy`` to ``end_xy`` (metres, world) with the closed
@@ -326,10 +336,7 @@ class World:
         end = np.array([*end_xy, self.config.push_z], dtype=float)
         yaw = math.atan2(end[1] - start[1], end[0] - start[0])
         g = self.gripper
-        g.teleport(start, yaw, PAD_GAP_CLOSED)
-        p.performCollisionDetection(physicsClientId=self.client)
-        if g.touching(self.bodies):
-            g.park()
+        if not self._place_gripper(start, yaw, PAD_GAP_CLOSED):
             return ActionOutcome(False, "start_in_collision")
         steps = self._move(start, end, yaw, self.config.push_speed)
         self.step(5)  # let the tip catch up with the end of its path
@@ -348,10 +355,7 @@ class World:
         top = np.array([xy[0], xy[1], cfg.lift_height], dtype=float)
         bottom = np.array([xy[0], xy[1], max(surface_z - cfg.grasp_depth, 0.002)], dtype=float)
         g = self.gripper
-        g.teleport(top, yaw, PAD_GAP_OPEN)
-        p.performCollisionDetection(physicsClientId=self.client)
-        if g.touching(self.bodies):
-            g.park()
+        if not self._place_gripper(top, yaw, PAD_GAP_OPEN):
             return ActionOutcome(False, "start_in_collision")
         steps = self._move(top, bottom, yaw, cfg.move_speed, stop_on_force=cfg.guard_force)
         g.set_spinning_friction(cfg.pad_spinning)
