@@ -20,7 +20,7 @@ from typing import Literal, NamedTuple
 
 import numpy as np
 
-from more.sim.blocks import BLOCK_HEIGHT, PALETTE, SHAPES
+from more.sim.blocks import BLOCK_HEIGHT, GENERATED_SHAPES, PALETTE, SHAPES
 from more.sim.workspace import WORKSPACE
 
 FIELDS = ("shape", "r", "g", "b", "x", "y", "z", "roll", "pitch", "yaw")
@@ -34,7 +34,7 @@ MARGIN = 0.03
 
 Rng = np.random.Generator
 _FILE_NAMES = {f"{name}.urdf": name for name in SHAPES}
-_SHAPE_NAMES = tuple(SHAPES)
+_SHAPE_NAMES = GENERATED_SHAPES
 
 
 class CaseError(ValueError):

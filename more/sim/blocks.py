@@ -111,6 +111,9 @@ SHAPES: dict[str, BlockShape] = {
 }
 """The six shapes by name, plus the half-cylinder that one simple paper case uses."""
 
+GENERATED_SHAPES = ("concave", "cube", "cylinder", "half-cube", "rect", "triangle")
+"""The paper's six block types: what generated cases are made of."""
+
 PALETTE: tuple[tuple[int, int, int], ...] = (
     (78, 121, 167),  # 0 blue: the target colour
     (89, 161, 79),
