@@ -32,6 +32,10 @@ _CONCAVE_PARTS = (
     ((0.0094, _NOTCH_FLOOR_Y), (0.0451, _NOTCH_FLOOR_Y), (0.0451, 0.0225), (0.0245, 0.0225)),
     ((-0.0451, _NOTCH_FLOOR_Y), (-0.0094, _NOTCH_FLOOR_Y), (-0.0245, 0.0225), (-0.0451, 0.0225)),
 )
+_CONCAVE_OUTLINE = (
+    (-0.0451, -0.0225), (0.0451, -0.0225), (0.0451, 0.0225), (0.0245, 0.0225),
+    (0.0094, _NOTCH_FLOOR_Y), (-0.0094, _NOTCH_FLOOR_Y), (-0.0245, 0.0225), (-0.0451, 0.0225),
+)
 HALF_CYLINDER_RADIUS = 0.0225
 """testo06 uses ``half-cylinder.urdf``, which the reference facts do not measure: taken as a half
 disc of radius 2.25 cm (bbox 2.25 x 4.5 cm, like the half-cube), flat side at -x, origin at the bbox
@@ -62,12 +66,19 @@ class BlockShape:
         height: prism height along object z, metres.
         kind: ``box`` (one rectangular part), ``cylinder`` or ``mesh`` (collision from a convex mesh
             per part).
+        outline: the union of several parts as one (non-convex) polygon; None for one part.
     """
 
     name: str
     parts: tuple[tuple[tuple[float, float], ...], ...]
     height: float = BLOCK_HEIGHT
     kind: str = "mesh"
+    outline: tuple[tuple[float, float], ...] | None = None
+
+    @property
+    def footprint(self) -> tuple[tuple[float, float], ...]:
+        """Outline of the upright footprint (the union of ``parts``), counter-clockwise, metres."""
+        return self.outline if self.outline is not None else self.parts[0]
 
     @property
     def half_extents(self) -> np.ndarray:
@@ -105,7 +116,7 @@ SHAPES: dict[str, BlockShape] = {
         BlockShape("rect", (_rect(0.045, 0.09),), kind="box"),
         BlockShape("triangle", (((0.0225, -0.045), (0.0225, 0.045), (-0.0225, 0.0)),)),
         BlockShape("cylinder", (_ngon(CYLINDER_RADIUS, CYLINDER_SIDES),), kind="cylinder"),
-        BlockShape("concave", _CONCAVE_PARTS),
+        BlockShape("concave", _CONCAVE_PARTS, outline=_CONCAVE_OUTLINE),
         BlockShape("half-cylinder", (_half_disc(HALF_CYLINDER_RADIUS, 16),)),
     )
 }
