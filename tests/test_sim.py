@@ -28,16 +28,16 @@ def scene(*objects: CaseObject, name: str = "hand") -> Case:
     return Case(objects, name=name)
 
 
-@pytest.mark.parametrize("path", paper_files("simple") + paper_files("train")[::7], ids=lambda q: q.stem)
+@pytest.mark.parametrize("path", paper_files("simple") + paper_files("train"), ids=lambda q: q.stem)
 def test_paper_cases_load_and_settle(world, path):
     case = cases.load(path)
     steps = world.load(case)
     assert steps < world.config.load_settle_steps, "the case did not come to rest"
     assert not world.blown_up() and world.outside() == ()
     moved = np.linalg.norm(world.positions()[:, :2] - np.array([o.position[:2] for o in case.objects]), axis=1)
-    # poses at rest already: settling moves a block by at most ~1 cm (testo06's half-cylinder, whose
-    # dimensions the reference facts do not give, shifts its neighbours the most)
-    assert moved.max() < 0.015, "paper cases are poses at rest: settling should barely move them"
+    # poses at rest already, but recorded with the reference's meshes: where they interpenetrate ours
+    # (train 002, 053, 054) depenetration moves a block by up to 2.6 cm; nothing flies away
+    assert moved.max() < 0.03, "a paper case should settle near its recorded poses"
 
 
 def test_paper_case_folder_present_or_skipped():
