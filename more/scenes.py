@@ -3,15 +3,19 @@ the physics check that makes a generated arrangement adversarial (its target nee
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable
 from pathlib import Path
 
-from more.cases import Case, generate_suite, load_dir
+from more.cases import Case, generate_suite, load_dir, save
+from more.grasp.analytic import AnalyticGrasp
 from more.grasp.base import GraspEvaluator
 from more.sim.world import World
 
 PAPER_CASES = Path(__file__).resolve().parents[2] / "shared" / "paper-cases"
+GENERATOR_VERSION = 1
+"""Bump when the generators or the adversarial filter change, so cached suites are regenerated."""
 """Where the paper's case files live when the workplace provides them (never copied into the project)."""
 
 
@@ -57,3 +61,43 @@ def generated_suite(seed: int, n_cases: int, kind: str, world: World, grasp: Gra
     """``n_cases`` generated cases; adversarial ones are filtered by ``adversarial_filter``."""
     accept = adversarial_filter(world, grasp) if kind == "adversarial" else None
     return generate_suite(seed, n_cases, kind, accept=accept)
+
+
+def cases_from_dir(path: str) -> list[Case]:
+    """Every ``*.txt`` case of a folder (``cases=dir cases.path=...``)."""
+    if not path:
+        raise ValueError("cases=dir needs cases.path=<folder of case files>")
+    return load_dir(path)
+
+
+def paper_suite(folder: str = "simple") -> list[Case]:
+    """The paper's cases (``cases=paper_simple``); an error naming the folder when it is absent."""
+    path = PAPER_CASES / folder
+    if not path.is_dir():
+        raise FileNotFoundError(f"{path} not found: the paper's cases are read from ../shared when it exists")
+    return load_dir(path)
+
+
+def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list[Case]:
+    """The generated benchmark suites (``cases=generated``): ``adversarial`` cases filtered by
+    ``adversarial_filter`` with the analytic evaluator (fixed, so the suite does not change with the
+    grasp evaluator under test), then ``easy`` ones. Written to ``folder`` as case files with a
+    manifest; a folder already holding this suite is read instead of regenerating it."""
+    out = Path(folder)
+    manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
+    mpath = out / "manifest.json"
+    if mpath.is_file() and json.loads(mpath.read_text()) == manifest:
+        return load_dir(out)
+    with World() as world:
+        grasp = AnalyticGrasp()
+        cases = generated_suite(seed, adversarial, "adversarial", world, grasp) if adversarial else []
+        cases += generate_suite(seed, easy, "easy") if easy else []
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in out.glob("*.txt"):
+        stale.unlink()
+    for case in cases:
+        save(case, out / f"{case.name}.txt")
+    tmp = mpath.with_suffix(".tmp")
+    tmp.write_text(json.dumps(manifest, indent=2) + "\n")
+    tmp.replace(mpath)
+    return cases

@@ -1,0 +1,23 @@
+# Evaluation (pipelines/evaluate.py): planner x case suite x trials -> episodes.csv, summary.csv, .rrd
+defaults:
+  - sim: default
+  - grasp: analytic
+  - planner: mcts
+  - cases: generated
+  - _self_
+
+trials: 5
+seed: 0
+max_actions: 15       # action cap per trial (the reference has none)
+grasp_threshold: 0.8  # execute a grasp above this score
+record: first         # rerun recordings: first (trial of each case) | all | none (false = none)
+out: runs/evaluate/${planner.name}-${planner.budget}
+
+hydra:
+  run:
+    dir: ${out}/.hydra-run
+  sweep:
+    dir: runs/evaluate/.multirun
+    subdir: ${hydra.job.num}
+  job:
+    chdir: false

@@ -1,0 +1,138 @@
+"""One trial: an *execution* world (standing in for reality) and a separate *planning* world.
+
+Loop (paper §V, reference-facts §8 "Main loop"): observe; if the best grasp scores above
+``grasp_threshold``, grasp (a success ends the trial); otherwise plan one push in the planning
+world and execute it. The trial fails when the target leaves the workspace, the simulator blows up,
+no push can be planned, or ``max_actions`` is reached (the reference has no cap).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from more.cases import Case
+from more.grasp.base import GraspEvaluator
+from more.planner import TreePlanner
+from more.planning import PlanningModel
+from more.record import NullRecorder, Recorder
+from more.search.types import Node, SearchResult
+from more.sim.world import World
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """Attributes: max_actions: the action cap (pushes and grasps); grasp_threshold: execute a grasp
+    above this score (0.8, DESIGN §6)."""
+
+    max_actions: int = 15
+    grasp_threshold: float = 0.8
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One trial's row of ``episodes.csv`` (DESIGN §4), plus why it ended.
+
+    Attributes:
+        completed: 1 when the target was retrieved. num_actions: pushes + grasp attempts.
+        plan_s / exec_s / total_s: wall seconds planning, executing and observing in the execution
+            world, and in all (after the scene load).
+        reason: ``grasped``, ``target_lost``, ``blowup``, ``no_push`` or ``action_cap``.
+        decisions: searches run; simulations: transitions they simulated.
+    """
+
+    case: str
+    trial: int
+    seed: int
+    planner: str
+    budget: int
+    completed: int
+    num_actions: int
+    num_pushes: int
+    grasp_attempts: int
+    grasp_successes: int
+    plan_s: float
+    exec_s: float
+    total_s: float
+    reason: str
+    decisions: int
+    simulations: int
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, execution: World, planning: World,
+                grasp: GraspEvaluator, config: EpisodeConfig = EpisodeConfig(),
+                recorder: Recorder | NullRecorder | None = None) -> Episode:
+    """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts)."""
+    rec = recorder or NullRecorder()
+    rng = np.random.default_rng(seed)
+    execution.load(case)
+    planning.load(case)
+    model = PlanningModel(planning, grasp, rng, recorder=rec)
+    t0 = time.perf_counter()
+    plan_s = 0.0
+    pushes = attempts = successes = decisions = simulations = 0
+    reason = "action_cap"
+    step = 0
+    for step in range(config.max_actions):
+        obs = execution.observe()
+        best = grasp.evaluate(obs)
+        rec.log_observation(obs, step)
+        rec.log_scalars(step, q=best.score)
+        if best.score > config.grasp_threshold:
+            attempts += 1
+            out = execution.grasp(best.world_xy(execution.workspace), best.angle, best.surface_z(obs))
+            rec.log_grasp((best.row + 0.5, best.col + 0.5), best.angle, step, success=out.success)
+            if out.success:
+                successes += 1
+                reason = "grasped"
+                break
+            if not out.valid:
+                reason = "blowup"
+                break
+            continue
+        t_plan = time.perf_counter()
+        result = planner.plan(model, execution.snapshot(), rng)
+        plan_s += time.perf_counter() - t_plan
+        decisions += 1
+        simulations += result.stats.simulations
+        rec.log_scalars(step, plan_s=plan_s, simulations=result.stats.simulations, value=result.value)
+        _log_tree(rec, result, model.simulated, step, obs)
+        if result.action is None:
+            reason = "no_push"
+            break
+        push = result.action
+        rec.log_push(push.start, push.end, step)
+        out = execution.push(*push.to_world(execution.workspace))
+        pushes += 1
+        if not out.valid and out.reason == "blowup":
+            reason = "blowup"
+            break
+        if execution.target_index in execution.outside():
+            reason = "target_lost"
+            break
+    else:
+        step = config.max_actions
+    rec.log_observation(execution.observe(), step + 1)
+    total = time.perf_counter() - t0
+    return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
+                   pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations)
+
+
+def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: int, episode_step: int, obs) -> None:
+    if not rec.enabled:
+        return
+    chosen = {id(result.root)}
+    node: Node = result.root
+    for action in result.path:
+        node = node.children[action]
+        chosen.add(id(node))
+    nodes = [dict(id=n.uid, parent=n.parent.uid if n.parent else None, depth=n.depth, visits=n.visits,
+                  value=n.best_return, reward=n.step.reward,
+                  action=None if n.action is None else (n.action.start, n.action.end), chosen=id(n) in chosen)
+             for n in result.root.iter_nodes()]
+    rec.log_tree_nodes(search_step, nodes, state=obs, extra_times={"episode": episode_step})

@@ -1,0 +1,97 @@
+"""Run a planner on a case suite: trials, recordings, resumable episode log, the two CSVs."""
+
+from __future__ import annotations
+
+import json
+import zlib
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+from tqdm import tqdm
+
+from more.cases import Case
+from more.episode import Episode, EpisodeConfig, run_episode
+from more.grasp.base import GraspEvaluator
+from more.metrics import EPISODE_COLUMNS, summarise
+from more.planner import TreePlanner
+from more.record import NullRecorder, Recorder
+from more.sim.config import SimConfig
+from more.sim.world import World
+
+RECORD_MODES = ("first", "all", "none")
+
+
+def trial_seed(seed: int, case: str, trial: int) -> int:
+    """The seed of one trial: a function of the run's seed, the case's name and the trial index."""
+    return (seed * 1_000_003 + zlib.crc32(case.encode()) * 101 + trial) % 2**32
+
+
+def record_mode(value: object) -> str:
+    """``record`` from the CLI: first | all | none; booleans as in ``record=false``."""
+    if isinstance(value, bool) or value is None:
+        return "first" if value else "none"
+    mode = str(value).lower()
+    if mode in ("false", "0", "off"):
+        return "none"
+    if mode in ("true", "1", "on"):
+        return "first"
+    if mode not in RECORD_MODES:
+        raise ValueError(f"record must be one of {RECORD_MODES} (or true/false), got {value!r}")
+    return mode
+
+
+def evaluate(cases: Sequence[Case], planner: TreePlanner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
+             seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None) -> pd.DataFrame:
+    """Every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
+    and the recordings into ``out``. Finished trials are appended to ``episodes.jsonl`` as they end,
+    so a killed run resumes where it stopped (same planner, budget and seeds)."""
+    episode = episode or EpisodeConfig()
+    out.mkdir(parents=True, exist_ok=True)
+    log = out / "episodes.jsonl"
+    done = _finished(log, planner)
+    todo = [(c, t) for c in cases for t in range(trials)]
+    with World(sim) as execution, World(sim) as planning, log.open("a") as sink:
+        bar = tqdm(todo, desc=f"{planner.name}-{planner.budget}", unit="trial", dynamic_ncols=True)
+        for case, trial in bar:
+            s = trial_seed(seed, case.name, trial)
+            if (case.name, trial, s) in done:
+                continue
+            rec_on = record == "all" or (record == "first" and trial == 0)
+            recorder = Recorder(out / f"{case.name}-t{trial}.rrd") if rec_on else NullRecorder()
+            with recorder:
+                ep = run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder)
+            sink.write(json.dumps(ep.row()) + "\n")
+            sink.flush()
+            done[(case.name, trial, s)] = ep.row()
+            bar.set_postfix(case=case.name, ok=ep.completed, actions=ep.num_actions)
+    wanted = {(c.name, t, trial_seed(seed, c.name, t)) for c, t in todo}
+    rows = [r for k, r in done.items() if k in wanted]
+    table = pd.DataFrame(rows)
+    extra = [c for c in table.columns if c not in EPISODE_COLUMNS]
+    table = table[EPISODE_COLUMNS + extra].sort_values(["case", "trial"]).reset_index(drop=True)
+    _write_csv(table, out / "episodes.csv")
+    _write_csv(summarise(table), out / "summary.csv")
+    return table
+
+
+def _finished(log: Path, planner: TreePlanner) -> dict[tuple[str, int, int], dict]:
+    done: dict[tuple[str, int, int], dict] = {}
+    if log.is_file():
+        for line in log.read_text().splitlines():
+            try:
+                row = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut short by a kill: that trial runs again
+            if row.get("planner") == planner.name and row.get("budget") == planner.budget:
+                done[(row["case"], int(row["trial"]), int(row["seed"]))] = row
+    return done
+
+
+def _write_csv(table: pd.DataFrame, path: Path) -> None:
+    tmp = path.with_suffix(".csv.tmp")
+    table.to_csv(tmp, index=False)
+    tmp.replace(path)
+
+
+__all__ = ["evaluate", "trial_seed", "record_mode", "Episode"]

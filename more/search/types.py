@@ -1,0 +1,177 @@
+"""What the tree search sees of the world: a transition model and a prior, as small frozen records.
+
+The search never imports the simulator (mctx's discipline): a state is an opaque handle, an action
+any hashable value. ``more.planning.PlanningModel`` implements ``TransitionModel`` on a PyBullet world;
+``tests/test_search.py`` implements it on a toy chain.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Step:
+    """One state reached by the model (the root, or the result of an action).
+
+    Attributes:
+        state: opaque handle the model can ``step`` from again (a world snapshot in planning).
+        observation: what a prior scores actions on (``Observation`` in planning); may be None.
+        reward: r(s) = 0.2 * clip(q, 0, 1) + 1[q > 1.0], in [0, 1.2] (reference-facts §8).
+        graspable: the state is terminal because the target can be grasped (q > 1.0).
+        valid: False when the action could not be simulated or left the workspace: the action is
+            pruned and every other field is meaningless.
+    """
+
+    state: Any
+    observation: Any = None
+    reward: float = 0.0
+    graspable: bool = False
+    valid: bool = True
+
+
+class TransitionModel(Protocol):
+    """The search's view of the world. Deterministic: the same (state, action) gives the same Step."""
+
+    def actions(self, state: Any) -> Sequence[Hashable]:
+        """Candidate actions of ``state``, in the order the search pops them from the end."""
+        ...
+
+    def step(self, state: Any, action: Hashable) -> Step:
+        """Simulate ``action`` from ``state``."""
+        ...
+
+
+class Prior(Protocol):
+    """Scores candidate actions of a state (the PPN in MORE)."""
+
+    def score(self, observation: Any, actions: Sequence[Hashable]) -> np.ndarray:
+        """``[len(actions)]`` values in the return's units (clipped to [0, eta] by the search)."""
+        ...
+
+
+class UniformPrior:
+    """Every action scores 0: plain MCTS."""
+
+    def score(self, observation: Any, actions: Sequence[Hashable]) -> np.ndarray:
+        return np.zeros(len(actions))
+
+
+@dataclass(frozen=True)
+class SearchConfig:
+    """One search, two configurations (reference-facts §8 for MCTS, §9 for MORE).
+
+    Attributes:
+        budget: N_max, the number of iterations (one expansion plus its rollout each).
+        max_depth: pushes a branch may hold (4 for MCTS; the reference's MORE runs 2).
+        c: exploration coefficient C of UCB during search (2 for MCTS, 0 for MORE).
+        top_m: returns averaged for Q during search (m = 10 for MCTS, 3 for MORE).
+        discount: gamma applied per level in rollouts and backpropagation (0.5).
+        rollout: ``random`` (uniform over the state's actions) or ``greedy`` (highest prior).
+        use_prior: MORE's Q_guide / Q_best rules with the prior (False: plain MCTS).
+        prior_max: eta, priors are clipped to [0, eta] where used (1.2).
+        early_stop: stop at the first graspable level-1 child (level 2 once the root is fully
+            expanded), but only after ``early_after`` iterations (-1: at once; 50 for collection).
+    """
+
+    budget: int = 50
+    max_depth: int = 4
+    c: float = 2.0
+    top_m: int = 10
+    discount: float = 0.5
+    rollout: str = "random"
+    use_prior: bool = False
+    prior_max: float = 1.2
+    early_stop: bool = True
+    early_after: int = -1
+
+    def __post_init__(self) -> None:
+        if self.rollout not in ("random", "greedy"):
+            raise ValueError(f"rollout must be 'random' or 'greedy', got {self.rollout!r}")
+        if self.budget < 1 or self.max_depth < 1 or self.top_m < 1:
+            raise ValueError(f"budget, max_depth and top_m must be >= 1: {self}")
+
+
+@dataclass
+class Node:
+    """A tree node: the state reached by ``action`` from ``parent``.
+
+    Attributes:
+        step: the model's Step for this state (``step.state`` is the handle).
+        depth: pushes from the root (root 0).
+        action: the action that led here (None at the root).
+        parent: the parent node (None at the root).
+        visits: N, backpropagated visits.
+        returns: every backpropagated return, discounted to this node.
+        children: action -> child, in expansion order.
+        untried: actions not expanded yet; the search pops the last one.
+        prior: the prior of ``action`` in the parent's state (0 for a uniform prior).
+        uid: a path id ("r", "r.3.0", ...) for caches and recordings.
+    """
+
+    step: Step
+    depth: int
+    action: Hashable | None = None
+    parent: Node | None = None
+    visits: int = 0
+    returns: list[float] = field(default_factory=list)
+    children: dict[Hashable, Node] = field(default_factory=dict)
+    untried: list[Hashable] = field(default_factory=list)
+    prior: float = 0.0
+    uid: str = "r"
+
+    @property
+    def best_return(self) -> float:
+        return max(self.returns, default=0.0)
+
+    def iter_nodes(self):
+        """This node and every descendant, breadth first."""
+        queue = [self]
+        while queue:
+            node = queue.pop(0)
+            yield node
+            queue.extend(node.children.values())
+
+
+@dataclass(frozen=True)
+class SearchStats:
+    """What a search spent.
+
+    Attributes:
+        iterations: iterations run (<= budget).
+        simulations: ``model.step`` calls made (expansions, rollout steps; pruned ones included).
+        invalid: of those, steps that came back invalid (pruned).
+        nodes: tree nodes at the end, root included.
+        early_stopped: the search ended on the early-stop rule.
+        max_depth_reached: deepest tree node.
+    """
+
+    iterations: int
+    simulations: int
+    invalid: int
+    nodes: int
+    early_stopped: bool
+    max_depth_reached: int
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """The search's answer.
+
+    Attributes:
+        action: the root action to execute (None when the root has no valid child).
+        value: its score under the final rule (max return, plus the prior with ``use_prior``).
+        root: the tree, for recordings and training data.
+        stats: costs.
+        path: actions of the best branch from the root, following the best return.
+    """
+
+    action: Hashable | None
+    value: float
+    root: Node
+    stats: SearchStats
+    path: tuple[Hashable, ...] = ()

@@ -1,0 +1,33 @@
+"""Evaluate a planner on a case suite (DESIGN §4 contract).
+
+    python -m pipelines.evaluate planner=mcts planner.budget=10 cases=dir cases.path=<folder> \
+        trials=5 seed=0 out=<dir> [record=first|all|none]
+    python -m pipelines.evaluate -m planner.budget=10,20,50      # one output folder per budget
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from more.episode import EpisodeConfig
+from more.evaluation import evaluate, record_mode
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    cases = instantiate(cfg.cases)
+    episodes = evaluate(cases, instantiate(cfg.planner), instantiate(cfg.sim), instantiate(cfg.grasp),
+                        trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out), record=record_mode(cfg.record),
+                        episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
+    summary = (Path(cfg.out) / "summary.csv").read_text()
+    print(f"{len(episodes)} trials on {episodes['case'].nunique()} cases -> {cfg.out}\n{summary}", end="")
+
+
+if __name__ == "__main__":
+    main()
