@@ -41,6 +41,8 @@ class Episode:
             world, and in all (after the scene load).
         reason: ``grasped``, ``target_lost``, ``blowup``, ``no_push`` or ``action_cap``.
         decisions: searches run; simulations: transitions they simulated.
+        actions: the executed actions, ``p r0 c0 r1 c1`` (push, pixels) or ``g r c i`` (grasp at pixel
+            (r, c), orientation i), separated by ``;``.
     """
 
     case: str
@@ -59,6 +61,7 @@ class Episode:
     reason: str
     decisions: int
     simulations: int
+    actions: str = ""
 
     def row(self) -> dict:
         return asdict(self)
@@ -76,6 +79,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
     t0 = time.perf_counter()
     plan_s = 0.0
     pushes = attempts = successes = decisions = simulations = 0
+    trace: list[str] = []
     reason = "action_cap"
     step = 0
     for step in range(config.max_actions):
@@ -85,6 +89,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
         rec.log_scalars(step, q=best.score)
         if best.score > config.grasp_threshold:
             attempts += 1
+            trace.append(f"g {best.row} {best.col} {best.angle_index}")
             out = execution.grasp(best.world_xy(execution.workspace), best.angle, best.surface_z(obs))
             rec.log_grasp((best.row + 0.5, best.col + 0.5), best.angle, step, success=out.success)
             if out.success:
@@ -106,6 +111,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
             reason = "no_push"
             break
         push = result.action
+        trace.append(f"p {push.start[0]} {push.start[1]} {push.end[0]} {push.end[1]}")
         rec.log_push(push.start, push.end, step)
         out = execution.push(*push.to_world(execution.workspace))
         pushes += 1
@@ -120,7 +126,8 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
     rec.log_observation(execution.observe(), step + 1)
     total = time.perf_counter() - t0
     return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
-                   pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations)
+                   pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations,
+                   ";".join(trace))
 
 
 def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: int, episode_step: int, obs) -> None:

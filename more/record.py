@@ -676,7 +676,8 @@ def default_blueprint(
 ) -> Any:
     """The layout a recording opens on: left, the colour image with the target tint and the actions
     (large), segmentation and height below; right, the scalar time series, the search tree / search
-    state (tabs) and the text notes. The time panel starts on the ``episode`` timeline."""
+    state / each simulated state's heightmap (tabs; the latter on the ``search`` timeline) and the
+    text notes. The time panel starts on the ``episode`` timeline."""
     disable_rerun_analytics()
     import rerun.blueprint as rrb
 
@@ -701,6 +702,8 @@ def default_blueprint(
         rrb.Tabs(
             rrb.Spatial2DView(name="Search tree", origin=f"{search_path}/tree"),
             rrb.Spatial2DView(name="Search state", origin=f"{search_path}/state"),
+            rrb.Spatial2DView(name="Simulated states", origin=f"{search_path}/sim",
+                              contents=["$origin/height", "$origin/target"]),
         ),
         rrb.TextDocumentView(name="Notes", origin="/", contents=["/episode/text/**", "/search/text/**"]),
         row_shares=[2, 3, 1],

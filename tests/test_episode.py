@@ -1,0 +1,109 @@
+"""Episodes on the real PyBullet world: MCTS solving a hand-built case, determinism, failures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from more.actions import Push
+from more.cases import Case, CaseObject
+from more.episode import EpisodeConfig, run_episode
+from more.grasp import AnalyticGrasp
+from more.planner import TreePlanner
+from more.planning import PlanningModel, reward
+from more.scenes import generated_suite
+from more.search import SearchConfig, SearchResult, SearchStats
+from more.search.types import Node, Step
+from more.sim.blocks import PALETTE
+from more.sim.world import World
+
+BLUE = tuple(c / 255 for c in PALETTE[0])
+GREY = tuple(c / 255 for c in PALETTE[5])
+
+
+def obj(shape, x, y, rgb=GREY):
+    return CaseObject(shape, rgb, (x, y, 0.0235), (0.0, 0.0, 0.0))
+
+
+# The target cube is boxed in on +y, -y (cubes) and +x (a cube): no jaw orientation fits. The open -x
+# side does not help a push (nothing can start inside the +x cube); pushing the +x cube sideways does.
+ONE_WAY = Case((obj("cube", 0.5, 0.0, BLUE), obj("cube", 0.5, 0.0475), obj("cube", 0.5, -0.0475),
+                obj("cube", 0.5475, 0.0)), name="one-way")
+
+
+@pytest.fixture(scope="module")
+def worlds():
+    a, b = World(), World()
+    yield a, b
+    a.close()
+    b.close()
+
+
+def test_reward_follows_the_reference_formula():
+    assert reward(0.5) == pytest.approx(0.1) and reward(1.0) == pytest.approx(0.2)
+    assert reward(1.05) == pytest.approx(1.2) and reward(-0.3) == 0.0
+
+
+def test_mcts10_frees_a_boxed_in_target(worlds):
+    execution, planning = worlds
+    grasp = AnalyticGrasp()
+    execution.load(ONE_WAY)
+    assert grasp.evaluate(execution.observe()).score <= 0.8, "the start state must need a push"
+    ep = run_episode(ONE_WAY, 0, 7, TreePlanner(budget=10), execution, planning, grasp)
+    assert ep.completed == 1 and ep.num_actions <= 3 and ep.num_pushes >= 1
+    assert ep.grasp_successes == 1 and ep.reason == "grasped"
+    first = ep.actions.split(";")[0].split()
+    assert first[0] == "p"
+    # the solving push moves the +x neighbour sideways: it starts beside that cube, not at the target
+    r0, c0 = int(first[1]), int(first[2])
+    xy = execution.workspace.pix_to_world((r0, c0))
+    assert xy[0] > 0.52, f"push starts at {xy}"
+
+
+def test_same_seed_same_actions(worlds):
+    execution, planning = worlds
+    grasp = AnalyticGrasp()
+    case = generated_suite(2, 1, "adversarial", execution, grasp)[0]
+    planner = TreePlanner(budget=5, search=SearchConfig(early_stop=False))
+    a = run_episode(case, 0, 11, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
+    b = run_episode(case, 0, 11, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
+    c = run_episode(case, 0, 12, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
+    assert a.actions == b.actions and a.simulations == b.simulations and a.actions
+    assert c.actions != a.actions or c.simulations != a.simulations
+
+
+def test_planning_model_prunes_pushes_that_leave_the_workspace(worlds):
+    _, planning = worlds
+    planning.load(Case((obj("cube", 0.5, -0.205, BLUE),)))
+    model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0))
+    root = model.root(planning.snapshot())
+    out = model.step(root.state, Push((112, 60), (112, 10), 1))  # shoves the cube off the -y edge
+    assert not out.valid
+
+
+class ShoveOut:
+    """A planner that always pushes the target toward -y (to drive it off the table)."""
+
+    name, budget = "shove", 0
+
+    def plan(self, model, snapshot, rng):
+        rc = model.world.workspace.world_to_pix(snapshot.positions()[0, :2])
+        push = Push((int(rc[0]), int(rc[1]) + 20), (int(rc[0]), int(rc[1]) - 30), 1)
+        root = Node(Step(None), 0)
+        return SearchResult(push, 0.0, root, SearchStats(1, 0, 0, 1, False, 0))
+
+
+def test_target_pushed_out_of_the_workspace_fails_the_trial(worlds):
+    execution, planning = worlds
+    case = Case((obj("cube", 0.5, -0.19, BLUE), obj("cube", 0.5, -0.115), obj("cube", 0.455, -0.19),
+                 obj("cube", 0.545, -0.19)), name="edge")
+    ep = run_episode(case, 0, 0, ShoveOut(), execution, planning, AnalyticGrasp())
+    assert ep.completed == 0 and ep.reason == "target_lost" and ep.num_pushes >= 1
+
+
+def test_action_cap_ends_the_trial(worlds):
+    execution, planning = worlds
+    grasp = AnalyticGrasp()
+    case = generated_suite(4, 1, "adversarial", execution, grasp)[0]
+    ep = run_episode(case, 0, 0, TreePlanner(budget=1), execution, planning, grasp, EpisodeConfig(max_actions=1))
+    assert ep.num_actions == 1 and ep.completed == 0 and ep.reason == "action_cap"
