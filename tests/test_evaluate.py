@@ -82,7 +82,8 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 def test_cli_writes_the_contract_csvs_and_verified_recordings(tmp_path):
     folder = _write_cases(tmp_path / "cases")
     out = tmp_path / "out"
-    r = _cli("planner=mcts", "planner.budget=3", "cases=dir", f"cases.path={folder}", "trials=2", "seed=0", f"out={out}")
+    r = _cli("planner=mcts", "planner.budget=3", "cases=dir", f"cases.path={folder}", "trials=2", "seed=0",
+             f"out={out}")
     assert r.returncode == 0, r.stderr[-2000:]
     episodes = pd.read_csv(out / "episodes.csv")
     assert list(episodes.columns[: len(EPISODE_COLUMNS)]) == EPISODE_COLUMNS and len(episodes) == 4
