@@ -1,7 +1,8 @@
 """Micro-benchmarks of the foundation (DESIGN §4 contract): ``python -m more.bench [--only NAME]``.
 
 Prints one ``name: value unit`` line per benchmark, the median over >= 50 repetitions, on the
-paper-case scenes (generated scenes when ``../shared`` is absent). Progress goes to stderr.
+paper-case scenes (generated scenes when ``../shared`` is absent); ``mcts50_decision_s`` on the
+generated adversarial suite. Progress goes to stderr.
 """
 
 from __future__ import annotations
@@ -11,16 +12,21 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from more.actions import sample_pushes
 from more.cases import Case, generate_suite
 from more.grasp.analytic import AnalyticGrasp
-from more.scenes import paper_cases
+from more.planner import TreePlanner
+from more.planning import PlanningModel
+from more.scenes import generated_cases, paper_cases
 from more.sim.world import World
 
 REPS = 60
+SUITE_DIR = Path("runs/cases/generated-s0-a22-e0")
+"""The generated adversarial suite of ``cases=generated`` (default seed), shared with evaluations."""
 
 
 def scenes() -> list[Case]:
@@ -80,6 +86,23 @@ def bench_grasp_check(world: World, cases: list[Case]) -> float:
     return _median_ms([_timed(lambda obs=obs: grasp.evaluate(obs)) for _, obs in _cycle(world, cases, REPS)])
 
 
+def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
+    """One MCTS-50 decision (seconds) from the start state of each generated adversarial case, for
+    three rollout seeds: 66 decisions."""
+    suite = generated_cases(0, 22, 0, str(SUITE_DIR))
+    planner = TreePlanner(budget=50)
+    grasp = AnalyticGrasp()
+    out = []
+    with World(world.config) as planning:
+        for seed in range(3):
+            for case in suite:
+                world.load(case)
+                planning.load(case)
+                model = PlanningModel(planning, grasp, np.random.default_rng(seed))
+                out.append(_timed(lambda m=model, s=seed: planner.plan(m, world.snapshot(), np.random.default_rng(s))))
+    return statistics.median(out)
+
+
 def bench_snapshot_restore(world: World, cases: list[Case]) -> float:
     out = []
     for _ in _cycle(world, cases, REPS):
@@ -93,6 +116,7 @@ BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
     "sample_ms": bench_sample,
     "grasp_check_ms": bench_grasp_check,
     "snapshot_restore_ms": bench_snapshot_restore,
+    "mcts50_decision_s": bench_mcts50_decision,
 }
 
 
@@ -106,7 +130,7 @@ def main(argv: list[str] | None = None) -> int:
         for name in args.only or list(BENCHES):
             print(f"[bench] {name} on {len(cases)} scenes ...", file=sys.stderr, flush=True)
             value = BENCHES[name](world, cases)
-            print(f"{name}: {value:.3f} ms", flush=True)
+            print(f"{name}: {value:.3f} {name.rsplit('_', 1)[1]}", flush=True)
     finally:
         world.close()
     return 0

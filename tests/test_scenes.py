@@ -1,0 +1,26 @@
+"""Generated benchmark suites: adversarial start states need a push; suites are cached as files."""
+
+from __future__ import annotations
+
+from more import cases
+from more.grasp import AnalyticGrasp
+from more.scenes import generated_cases
+
+
+def test_generated_suite_is_written_reused_and_regenerated_on_change(tmp_path, world):
+    folder = tmp_path / "suite"
+    first = generated_cases(5, 1, 2, str(folder))
+    names = sorted(p.name for p in folder.glob("*.txt"))
+    assert names == ["adv-000.txt", "easy-000.txt", "easy-001.txt"]
+    assert [c.name for c in first] == ["adv-000", "easy-000", "easy-001"]
+    stamp = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.txt")}
+    again = generated_cases(5, 1, 2, str(folder))
+    assert [cases.dumps(c) for c in again] == [cases.dumps(c) for c in first]
+    assert {p.name: p.stat().st_mtime_ns for p in folder.glob("*.txt")} == stamp, "read back, not rewritten"
+    other = generated_cases(6, 0, 2, str(folder))
+    assert sorted(p.name for p in folder.glob("*.txt")) == ["easy-000.txt", "easy-001.txt"]
+    assert cases.dumps(other[0]) != cases.dumps(first[1])
+    # the adversarial case's start state needs a push; the easy ones have 3-6 blocks
+    world.load(first[0])
+    assert AnalyticGrasp().evaluate(world.observe()).score <= 0.8
+    assert 5 <= len(first[0].objects) <= 11 and all(3 <= len(c.objects) <= 6 for c in first[1:])
