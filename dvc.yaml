@@ -1,5 +1,5 @@
 # The pipeline. Parameters are composed by Hydra from conf/; each stage is a thin entry point in
-# pipelines/. For now one stage: the scripted demo episode (the planners' stages come with them).
+# pipelines/. For now one stage: a recorded MCTS-10 episode (the other stages come with the networks).
 stages:
   demo:
     cmd: python -m pipelines.demo out=runs/demo
@@ -9,6 +9,7 @@ stages:
       - conf/demo.yaml
       - conf/sim
       - conf/grasp
+      - conf/planner
     outs:
       - runs/demo/episode-000.rrd
       - runs/demo/result.json:

@@ -1,13 +1,15 @@
-# The scripted demo episode (pipelines/demo.py): the main job of `make demo` until the planners land.
+# The demo (pipelines/demo.py), the main job of `make demo`: one recorded MCTS episode.
 defaults:
   - sim: default
   - grasp: analytic
+  - planner: mcts
   - _self_
 
+planner:
+  budget: 10
 seed: 0
 case: null          # a case file; null = the first generated adversarial case of `seed`
-max_actions: 6
-candidates: 8       # pushes tried in the planning world per step
+max_actions: 15
 record: true
 out: runs/demo
 

@@ -1,6 +1,6 @@
-"""Scripted demo episode on a generated adversarial case (or ``case=<file>``), recorded to rerun.
+"""The demo: one recorded MCTS episode on the first generated adversarial case (or ``case=<file>``).
 
-    python -m pipelines.demo [seed=0] [case=path/to/case.txt] [out=runs/demo] [record=true]
+    python -m pipelines.demo [seed=0] [planner.budget=10] [case=path/to/case.txt] [out=runs/demo]
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from more import cases
-from more.demo import run_demo
+from more.episode import EpisodeConfig, run_episode
 from more.record import NullRecorder, Recorder
 from more.scenes import generated_suite
 from more.sim.world import World
@@ -23,25 +23,19 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 @hydra.main(config_path=CONF, config_name="demo", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    sim = instantiate(cfg.sim)
-    grasp = instantiate(cfg.grasp)
+    sim, grasp, planner = instantiate(cfg.sim), instantiate(cfg.grasp), instantiate(cfg.planner)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    if cfg.case:
-        case = cases.load(cfg.case)
-    else:
-        with World(sim) as world:
-            case = generated_suite(cfg.seed, 1, "adversarial", world, grasp)[0]
-    cases.save(case, out / f"{case.name}.txt")
-    recorder = Recorder(out / "episode-000.rrd") if cfg.record else NullRecorder()
-    with recorder:
-        result = run_demo(case, grasp, sim, recorder, seed=cfg.seed, max_actions=cfg.max_actions,
-                          candidates=cfg.candidates)
+    with World(sim) as execution, World(sim) as planning:
+        case = cases.load(cfg.case) if cfg.case else generated_suite(cfg.seed, 1, "adversarial", execution, grasp)[0]
+        cases.save(case, out / f"{case.name}.txt")
+        with Recorder(out / "episode-000.rrd") if cfg.record else NullRecorder() as recorder:
+            ep = run_episode(case, 0, int(cfg.seed), planner, execution, planning, grasp,
+                             EpisodeConfig(max_actions=int(cfg.max_actions)), recorder)
     tmp = out / "result.json.tmp"
-    tmp.write_text(json.dumps(result.__dict__, indent=2) + "\n")
+    tmp.write_text(json.dumps(ep.row(), indent=2) + "\n")
     tmp.replace(out / "result.json")
-    print(f"{result.case}: success={result.success} actions={result.actions} ({result.reason}) "
-          f"in {result.seconds:.1f} s -> {out}")
+    print(f"{ep.case}: completed={ep.completed} actions={ep.num_actions} ({ep.reason}) in {ep.total_s:.1f} s -> {out}")
 
 
 if __name__ == "__main__":

@@ -28,11 +28,12 @@ def env() -> dict[str, str]:
 
 def test_config_composes_into_the_library_objects():
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("demo", overrides=["sim.push_speed=0.15", "max_actions=2"])
+        cfg = compose("demo", overrides=["sim.push_speed=0.15", "max_actions=2", "planner.budget=4"])
     sim = instantiate(cfg.sim)
     assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
     assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
     assert instantiate(cfg.grasp).config.centre_radius == 2.0
+    assert instantiate(cfg.planner).search.budget == 4
 
 
 def run_demo(out: Path, *overrides: str) -> dict:
@@ -42,10 +43,11 @@ def run_demo(out: Path, *overrides: str) -> dict:
 
 
 def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
-    a = run_demo(tmp_path / "a", "seed=3")
-    b = run_demo(tmp_path / "b", "seed=3")
-    assert a["actions"] >= 1 and a["pushes"] + a["grasps"] == a["actions"]
-    assert {k: v for k, v in a.items() if k != "seconds"} == {k: v for k, v in b.items() if k != "seconds"}
+    a = run_demo(tmp_path / "a", "seed=3", "planner.budget=3")
+    b = run_demo(tmp_path / "b", "seed=3", "planner.budget=3")
+    assert a["num_actions"] >= 1 and a["num_pushes"] + a["grasp_attempts"] == a["num_actions"]
+    timing = {"plan_s", "exec_s", "total_s"}
+    assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
     assert (tmp_path / "a" / f"{a['case']}.txt").read_text() == (tmp_path / "b" / f"{b['case']}.txt").read_text()
     rrd = tmp_path / "a" / "episode-000.rrd"
     verify = subprocess.run([str(rerun_executable()), "rrd", "verify", str(rrd)], env=env(), capture_output=True)
@@ -53,7 +55,7 @@ def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
 
 
 def test_demo_with_recording_off_writes_no_rrd(tmp_path):
-    run_demo(tmp_path, "record=false", "max_actions=1")
+    run_demo(tmp_path, "record=false", "max_actions=1", "planner.budget=2")
     assert not list(tmp_path.glob("*.rrd"))
 
 
@@ -73,6 +75,6 @@ def test_dvc_repro_in_a_fresh_copy(tmp_path):
     r = subprocess.run([*dvc, "repro"], cwd=work, env=env(), capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     result = json.loads((work / "runs" / "demo" / "result.json").read_text())
-    assert result["actions"] >= 1
+    assert result["num_actions"] >= 1 and result["planner"] == "mcts"
     status = subprocess.run([*dvc, "status"], cwd=work, env=env(), capture_output=True, text=True, check=True)
     assert "up to date" in status.stdout.lower() or status.stdout.strip() == ""
