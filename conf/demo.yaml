@@ -1,7 +1,8 @@
 # The demo (pipelines/demo.py), the main job of `make demo`: one recorded MCTS episode.
 defaults:
   - sim: default
-  - grasp: analytic
+  - grasp@grasp.execution: analytic   # execute a grasp when its score > grasp_threshold
+  - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
   - _self_
 

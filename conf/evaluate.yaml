@@ -1,7 +1,8 @@
 # Evaluation (pipelines/evaluate.py): planner x case suite x trials -> episodes.csv, summary.csv, .rrd
 defaults:
   - sim: default
-  - grasp: analytic
+  - grasp@grasp.execution: analytic   # execute a grasp when its score > grasp_threshold
+  - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
   - cases: generated
   - _self_

@@ -68,14 +68,18 @@ class Episode:
 
 
 def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, execution: World, planning: World,
-                grasp: GraspEvaluator, config: EpisodeConfig = EpisodeConfig(),
-                recorder: Recorder | NullRecorder | None = None) -> Episode:
-    """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts)."""
+                grasp: GraspEvaluator, config: EpisodeConfig | None = None,
+                recorder: Recorder | NullRecorder | None = None,
+                planning_grasp: GraspEvaluator | None = None) -> Episode:
+    """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts).
+    ``grasp`` decides execution grasps (> ``grasp_threshold``); ``planning_grasp`` (default: the same)
+    scores the planning world's states (terminal above 1.0)."""
+    config = config or EpisodeConfig()
     rec = recorder or NullRecorder()
     rng = np.random.default_rng(seed)
     execution.load(case)
     planning.load(case)
-    model = PlanningModel(planning, grasp, rng, recorder=rec)
+    model = PlanningModel(planning, planning_grasp or grasp, rng, recorder=rec)
     t0 = time.perf_counter()
     plan_s = 0.0
     pushes = attempts = successes = decisions = simulations = 0

@@ -42,7 +42,8 @@ def record_mode(value: object) -> str:
 
 
 def evaluate(cases: Sequence[Case], planner: TreePlanner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
-             seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None) -> pd.DataFrame:
+             seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
+             planning_grasp: GraspEvaluator | None = None) -> pd.DataFrame:
     """Every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
     and the recordings into ``out``. Finished trials are appended to ``episodes.jsonl`` as they end,
     so a killed run resumes where it stopped (same planner, budget and seeds)."""
@@ -60,7 +61,8 @@ def evaluate(cases: Sequence[Case], planner: TreePlanner, sim: SimConfig, grasp:
             rec_on = record == "all" or (record == "first" and trial == 0)
             recorder = Recorder(out / f"{case.name}-t{trial}.rrd") if rec_on else NullRecorder()
             with recorder:
-                ep = run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder)
+                ep = run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder,
+                                 planning_grasp)
             sink.write(json.dumps(ep.row()) + "\n")
             sink.flush()
             done[(case.name, trial, s)] = ep.row()

@@ -15,6 +15,7 @@ from omegaconf import DictConfig
 
 from more.episode import EpisodeConfig
 from more.evaluation import evaluate, record_mode
+from more.grasp import build_evaluators
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -22,9 +23,11 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     cases = instantiate(cfg.cases)
-    episodes = evaluate(cases, instantiate(cfg.planner), instantiate(cfg.sim), instantiate(cfg.grasp),
+    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    episodes = evaluate(cases, instantiate(cfg.planner), instantiate(cfg.sim), grasp,
                         trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out), record=record_mode(cfg.record),
-                        episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
+                        episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)),
+                        planning_grasp=planning_grasp)
     summary = (Path(cfg.out) / "summary.csv").read_text()
     print(f"{len(episodes)} trials on {episodes['case'].nunique()} cases -> {cfg.out}\n{summary}", end="")
 

@@ -32,7 +32,8 @@ def test_config_composes_into_the_library_objects():
     sim = instantiate(cfg.sim)
     assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
     assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
-    assert instantiate(cfg.grasp).config.centre_radius == 2.0
+    assert instantiate(cfg.grasp.execution).config.centre_radius == 2.0
+    assert cfg.grasp.planning == cfg.grasp.execution
     assert instantiate(cfg.planner).search.budget == 4
 
 

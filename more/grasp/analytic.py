@@ -89,12 +89,54 @@ class AnalyticGrasp:
         d = np.hypot(rows - rows.mean(), cols - cols.mean())
         near = d <= max(cfg.centre_radius, float(d.min()))
         rows_c, cols_c = rows[near], cols[near]
+        # prefer grasps near the target's middle among equals (deterministic, more stable in sim)
+        tie = 1e-4 * d[near] / (1.0 + cfg.centre_radius)
+        best = (-1.0, 0, 0)
+        for i, rot, x, y in self._rotations(obs, rows_c, cols_c):
+            q = self._scores(rot, x, y) - tie
+            k = int(np.argmax(q))
+            if q[k] > best[0]:
+                best = (float(q[k]), i, k)
+        score, i, k = best
+        return GraspEstimate(score + float(tie[k]), int(rows_c[k]), int(cols_c[k]), i)
+
+    def post_checks(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The GPN's post-processing factors (reference-facts §7) at every target pixel:
+        ``(rows, cols, factor)`` with ``factor[i, k]`` for orientation i = 0..15 at pixel k: 0 when a
+        finger footprint covers an object pixel (the target included), else 1, halved or zeroed by
+        the one-object window."""
+        cfg = self.config
+        rows, cols = np.nonzero(obs.target_mask)
+        factor = np.zeros((N_ORIENTATIONS, rows.size))
+        if rows.size == 0:
+            return rows, cols, factor
+        window = (2 * cfg.window_half_rows + 1) * (2 * cfg.window_half_cols + 1)
+        half = N_ORIENTATIONS // 2
+        for i, rot, x, y in self._rotations(obs, rows, cols):
+            occ_sum, oth_sum = cv2.integral(rot[..., 0]), cv2.integral(rot[..., 1])
+            a, b, hw = cfg.finger_inner, cfg.finger_outer, cfg.finger_half_width
+            fingers = _box(occ_sum, x, y, -hw, hw, -b, -a) + _box(occ_sum, x, y, -hw, hw, a, b)
+            others = _box(oth_sum, x, y, -cfg.window_half_rows, cfg.window_half_rows,
+                          -cfg.window_half_cols, cfg.window_half_cols)
+            f = np.where(fingers > 0, 0.0, 1.0)
+            f = np.where(others > window * cfg.zero_fraction, 0.0, np.where(others > window * cfg.halve_fraction,
+                                                                             0.5 * f, f))
+            factor[i] = factor[i + half] = f
+        return rows, cols, factor
+
+    def _rotations(self, obs: Observation, rows: np.ndarray, cols: np.ndarray):
+        """For each orientation 0..7: ``(i, rot, x, y)``, ``rot`` a crop around the target rotated so
+        that orientation i's closing axis runs along the columns (channels: occupied, other objects,
+        target; zero = free table outside the image) and (x, y) the rotated (col, row) of the grasp
+        centres (rows, cols)."""
+        cfg = self.config
+        target = obs.target_mask
         occupied = obs.object_mask
         other = occupied & ~target
-
-        # A square crop around the target, zero (free table) outside the image, large enough that
-        # every finger footprint of every target pixel stays inside it after any rotation.
-        r0, r1, c0, c1 = rows.min(), rows.max(), cols.min(), cols.max()
+        # A square crop, large enough that every finger footprint of every target pixel stays inside
+        # it after any rotation.
+        tr, tc = np.nonzero(target)
+        r0, r1, c0, c1 = tr.min(), tr.max(), tc.min(), tc.max()
         reach = cfg.finger_outer + cfg.clearance_px + cfg.finger_half_width + 2
         half = int(math.ceil(0.5 * math.hypot(r1 - r0, c1 - c0))) + reach + 1
         cr, cc = (r0 + r1) // 2, (c0 + c1) // 2
@@ -106,24 +148,14 @@ class AnalyticGrasp:
         crop[sub[0], sub[1], 0] = occupied[ys:ye, xs:xe]
         crop[sub[0], sub[1], 1] = other[ys:ye, xs:xe]
         crop[sub[0], sub[1], 2] = target[ys:ye, xs:xe]
-        # grasp centres: target pixels, in crop coordinates (x = col, y = row)
-        pts = np.stack([cols_c - (cc - half), rows_c - (cr - half), np.ones_like(rows_c)], axis=1).astype(float)
-
-        # prefer grasps near the target's middle among equals (deterministic, more stable in sim)
-        tie = 1e-4 * d[near] / (1.0 + cfg.centre_radius)
-        best = (-1.0, 0, 0)
+        pts = np.stack([cols - (cc - half), rows - (cr - half), np.ones_like(rows)], axis=1).astype(float)
         centre = (float(half), float(half))
         for i in range(N_ORIENTATIONS // 2):
             m = cv2.getRotationMatrix2D(centre, math.degrees(i * math.pi / (N_ORIENTATIONS // 2)), 1.0)
             rot = cv2.warpAffine(crop, m, crop.shape[1::-1], flags=cv2.INTER_NEAREST,
                                  borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-            xy = np.rint(pts @ m.T).astype(int)  # rotated (x, y) of each grasp centre
-            q = self._scores(rot, xy[:, 0], xy[:, 1]) - tie
-            k = int(np.argmax(q))
-            if q[k] > best[0]:
-                best = (float(q[k]), i, k)
-        score, i, k = best
-        return GraspEstimate(score + float(tie[k]), int(rows_c[k]), int(cols_c[k]), i)
+            xy = np.rint(pts @ m.T).astype(int)
+            yield i, rot, xy[:, 0], xy[:, 1]
 
     def _scores(self, rot: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """Scores of grasp centres (x = col, y = row) in ``rot`` (channels: occupied, other objects,

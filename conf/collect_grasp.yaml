@@ -1,0 +1,20 @@
+# Grasp data collection (pipelines/collect_grasp.py): random dropped scenes, many grasps each.
+defaults:
+  - sim: default
+  - _self_
+
+scenes: 80            # default profile: ~3 min here
+seed: 0
+collect:
+  _target_: more.grasp.data.CollectConfig
+  objects: 10
+  trials: 40
+  analytic: 0.4       # share of analytic proposals (mostly successes); the rest random pixels
+  model: 0.0
+out: runs/grasp_data
+
+hydra:
+  run:
+    dir: ${out}/.hydra-run
+  job:
+    chdir: false

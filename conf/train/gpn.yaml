@@ -1,0 +1,13 @@
+# Training of the grasp network (more/grasp/train.py: TrainConfig documents each field).
+epochs: 30
+batch_size: 8
+optimizer: adam       # the reference: sgd, lr 5e-5, momentum 0.9, weight_decay 2e-5 (see README)
+lr: 1.0e-3
+lr_min: 1.0e-5
+weight_decay: 2.0e-5
+momentum: 0.9
+val_every: 7          # every 7th scene is held out
+augment: true
+beta: 1.0
+seed: 0
+threads: 0

@@ -1,0 +1,70 @@
+"""The grasp network as a grasp evaluator (``GraspEvaluator``): scores of all 16 orientations of one
+state in one forward, restricted to the target and, optionally, the analytic post-checks of
+reference-facts §7 (one object between the fingers, free finger footprints)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from more.grasp.analytic import AnalyticGrasp, AnalyticGraspConfig
+from more.grasp.base import GraspEstimate
+from more.grasp.train import CheckpointError, load_checkpoint
+from more.nets import build_gpn, gpn_input
+from more.sim.observation import Observation
+
+
+def resolve_device(device: str = "auto") -> torch.device:
+    """``auto``: CUDA when present, else the CPU."""
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(device)
+
+
+class GPNGrasp:
+    """Grasp evaluator from a trained GPN (``model.pt`` + ``model.json`` written by training).
+
+    Args:
+        model_dir: the training output folder. post_checks: multiply the scores by the analytic
+            post-check factors (0, 0.5, 1). device: ``auto``, ``cpu``, ``cuda``.
+    """
+
+    def __init__(self, model_dir: str, post_checks: bool = True, device: str = "auto",
+                 analytic: AnalyticGraspConfig | None = None) -> None:
+        folder = Path(model_dir)
+        spec_path, weights = folder / "model.json", folder / "model.pt"
+        try:
+            spec = json.loads(spec_path.read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise CheckpointError(f"{spec_path}: cannot read the model description ({e})") from None
+        self.device = resolve_device(device)
+        self.model = build_gpn(spec["model"], **spec.get("kwargs", {}))
+        try:
+            self.model.load_state_dict(load_checkpoint(weights))
+        except RuntimeError as e:
+            raise CheckpointError(f"{weights}: does not fit {spec['model']} ({e})") from None
+        self.model.to(self.device).eval()
+        self.post_checks = post_checks
+        self.checks = AnalyticGrasp(analytic)
+
+    @torch.no_grad()
+    def scores(self, obs: Observation) -> np.ndarray:
+        """``[16, H, W]`` raw network scores (orientation i = closing axis at image angle i pi/8)."""
+        x = gpn_input(obs)[None].to(self.device)
+        return self.model(x)[0].float().cpu().numpy()
+
+    def evaluate(self, obs: Observation) -> GraspEstimate:
+        q = self.scores(obs)
+        if self.post_checks:
+            rows, cols, factor = self.checks.post_checks(obs)
+            values = q[:, rows, cols] * factor
+        else:
+            rows, cols = np.nonzero(obs.target_mask)  # target only, always (§7 step 1)
+            values = q[:, rows, cols]
+        if rows.size == 0:
+            return GraspEstimate(0.0, 0, 0, 0)
+        i, k = np.unravel_index(int(np.argmax(values)), values.shape)
+        return GraspEstimate(float(values[i, k]), int(rows[k]), int(cols[k]), int(i))

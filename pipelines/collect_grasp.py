@@ -1,0 +1,29 @@
+"""Collect self-supervised grasp data: ``python -m pipelines.collect_grasp scenes=80 out=runs/grasp_data``.
+
+Resumable: complete scene shards are kept, the rest regenerated from the same seeds.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from more.grasp.data import collect
+from more.sim.world import World
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="collect_grasp", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    with World(instantiate(cfg.sim)) as world:
+        manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world)
+    print(f"{manifest['scenes']} scenes, {manifest['executed']} grasps ({manifest['successes']} successes), "
+          f"{manifest['labels']} labels -> {cfg.out}")
+
+
+if __name__ == "__main__":
+    main()
