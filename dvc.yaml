@@ -1,6 +1,53 @@
-# The pipeline. Parameters are composed by Hydra from conf/; each stage is a thin entry point in
-# pipelines/. For now one stage: a recorded MCTS-10 episode (the other stages come with the networks).
+# The pipeline. Each stage is a thin Hydra entry point in pipelines/; parameters come from conf/
+# (overrides on the stage command line). Analytics are off (.dvc/config, DVC_NO_ANALYTICS).
 stages:
+  collect_grasp:
+    cmd: python -m pipelines.collect_grasp out=runs/grasp_data
+    deps:
+      - more/sim
+      - more/grasp/data.py
+      - more/grasp/analytic.py
+      - pipelines/collect_grasp.py
+      - conf/collect_grasp.yaml
+      - conf/sim
+    outs:
+      - runs/grasp_data
+  train_gpn:
+    cmd: python -m pipelines.train_gpn data=runs/grasp_data out=runs/train_gpn
+    deps:
+      - runs/grasp_data
+      - more/nets
+      - more/grasp/train.py
+      - pipelines/train_gpn.py
+      - conf/train_gpn.yaml
+      - conf/model
+      - conf/train
+    outs:
+      - runs/train_gpn/model.pt
+      - runs/train_gpn/model.json:
+          cache: false
+      - runs/train_gpn/checkpoint.pt
+    metrics:
+      - runs/train_gpn/metrics.json:
+          cache: false
+    plots:
+      - runs/train_gpn/metrics.csv:
+          cache: false
+          x: epoch
+          y: [train_loss, val_loss, val_auc, val_precision_08]
+  gpn_eval:
+    cmd: python -m more.grasp.evaluate --model-dir runs/train_gpn --out runs/gpn_eval
+    deps:
+      - runs/train_gpn/model.pt
+      - more/grasp
+    metrics:
+      - runs/gpn_eval/metrics.json:
+          cache: false
+    outs:
+      - runs/gpn_eval/grasps.csv:
+          cache: false
+      - runs/gpn_eval/summary.csv:
+          cache: false
   demo:
     cmd: python -m pipelines.demo out=runs/demo
     deps:

@@ -103,6 +103,27 @@ def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
     return statistics.median(out)
 
 
+def _bench_gpn(name: str, world: World, cases: list[Case], reps: int) -> float:
+    import torch  # noqa: PLC0415
+
+    from more.grasp.gpn import GPNGrasp  # noqa: PLC0415
+    from more.nets import build_gpn  # noqa: PLC0415
+
+    torch.manual_seed(0)
+    grasp = GPNGrasp.from_module(build_gpn(name), post_checks=True, device="cpu")
+    return _median_ms([_timed(lambda obs=obs: grasp.evaluate(obs)) for _, obs in _cycle(world, cases, reps)])
+
+
+def bench_gpn_state(world: World, cases: list[Case]) -> float:
+    """CPU default GPN (gpn_fast): all 16 orientations of one state + post-checks, ms."""
+    return _bench_gpn("gpn_fast", world, cases, REPS)
+
+
+def bench_gpn_paper_state(world: World, cases: list[Case]) -> float:
+    """The paper's GPN (16 rotated ResNet-18 forwards in one batch) on this CPU, ms; 10 states."""
+    return _bench_gpn("gpn_paper", world, cases, 10)
+
+
 def bench_snapshot_restore(world: World, cases: list[Case]) -> float:
     out = []
     for _ in _cycle(world, cases, REPS):
@@ -116,6 +137,8 @@ BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
     "sample_ms": bench_sample,
     "grasp_check_ms": bench_grasp_check,
     "snapshot_restore_ms": bench_snapshot_restore,
+    "gpn_state_ms": bench_gpn_state,
+    "gpn_paper_state_ms": bench_gpn_paper_state,
     "mcts50_decision_s": bench_mcts50_decision,
 }
 

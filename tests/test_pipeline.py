@@ -73,9 +73,9 @@ def test_dvc_repro_in_a_fresh_copy(tmp_path):
     subprocess.run([*git, "add", "-A"], cwd=work, check=True)
     subprocess.run([*git, "commit", "-qm", "copy"], cwd=work, check=True)
     dvc = [str(BIN / "dvc")]
-    r = subprocess.run([*dvc, "repro"], cwd=work, env=env(), capture_output=True, text=True)
+    r = subprocess.run([*dvc, "repro", "demo"], cwd=work, env=env(), capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
     result = json.loads((work / "runs" / "demo" / "result.json").read_text())
     assert result["num_actions"] >= 1 and result["planner"] == "mcts"
-    status = subprocess.run([*dvc, "status"], cwd=work, env=env(), capture_output=True, text=True, check=True)
+    status = subprocess.run([*dvc, "status", "demo"], cwd=work, env=env(), capture_output=True, text=True, check=True)
     assert "up to date" in status.stdout.lower() or status.stdout.strip() == ""

@@ -100,11 +100,12 @@ class AnalyticGrasp:
         score, i, k = best
         return GraspEstimate(score + float(tie[k]), int(rows_c[k]), int(cols_c[k]), i)
 
-    def post_checks(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def post_checks(self, obs: Observation, stability: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The GPN's post-processing factors (reference-facts §7) at every target pixel:
         ``(rows, cols, factor)`` with ``factor[i, k]`` for orientation i = 0..15 at pixel k: 0 when a
         finger footprint covers an object pixel (the target included), else 1, halved or zeroed by
-        the one-object window."""
+        the one-object window. ``stability`` (our addition) also applies the friction-cone face test
+        (``unstable_factor``): a network trained on minutes of data has seen too few wedges."""
         cfg = self.config
         rows, cols = np.nonzero(obs.target_mask)
         factor = np.zeros((N_ORIENTATIONS, rows.size))
@@ -121,6 +122,8 @@ class AnalyticGrasp:
             f = np.where(fingers > 0, 0.0, 1.0)
             f = np.where(others > window * cfg.zero_fraction, 0.0, np.where(others > window * cfg.halve_fraction,
                                                                              0.5 * f, f))
+            if stability:
+                f = np.where(self._stable_contacts(rot[..., 2], x, y), f, cfg.unstable_factor * f)
             factor[i] = factor[i + half] = f
         return rows, cols, factor
 

@@ -40,7 +40,9 @@ class TrainConfig:
     20,000 online iterations -- far too slow from scratch on a CPU in minutes, so Adam is the
     default); lr, weight_decay, momentum; cosine annealing of the lr to ``lr_min`` over the epochs;
     val_every: every k-th scene is held out; augment: random 90-degree rotations and flips with the
-    orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default)."""
+    orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default).
+    Training runs in channels_last (27 % faster here); with torch 2.13's oneDNN a GPNFast narrower
+    than width 12 crashes in that layout's backward pass, so keep width >= 12."""
 
     model: str = "gpn_fast"
     model_kwargs: dict | None = None
@@ -186,7 +188,7 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
             opt.zero_grad()
             loss.backward()
             opt.step()
-            losses.append(float(loss))
+            losses.append(loss.item())
         sched.step()
         row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)), **evaluate_scenes(model, val_set, cfg.beta),
                "lr": float(opt.param_groups[0]["lr"]), "seconds": time.perf_counter() - t0}

@@ -1,0 +1,98 @@
+"""GPN training end to end on tiny real data: loss falls, checkpoints reload to identical outputs,
+a killed run resumes, corrupt files are named, and the trained evaluator plugs into an episode."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from more.grasp.data import CollectConfig, collect
+from more.grasp.gpn import GPNGrasp
+from more.grasp.train import CheckpointError, TrainConfig, load_checkpoint, train
+
+ROOT = Path(__file__).resolve().parents[1]
+# width 8 crashes in oneDNN's channels_last backward on this CPU (torch 2.13): 16 is the smallest used
+SMALL = {"width": 16, "fpn_channels": 32}
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory, world):
+    folder = tmp_path_factory.mktemp("grasp-data")
+    collect(folder, 8, seed=2, config=CollectConfig(objects=6, trials=8), world=world, progress=False)
+    return folder
+
+
+def cfg(**kw) -> TrainConfig:
+    base = dict(model="gpn_fast", model_kwargs=SMALL, epochs=6, batch_size=4, lr=3e-3, val_every=4, seed=0)
+    return TrainConfig(**{**base, **kw})
+
+
+def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
+    final = train(data, tmp_path, cfg(), progress=False)
+    rows = (tmp_path / "metrics.csv").read_text().splitlines()
+    header, first, last = rows[0].split(","), rows[1].split(","), rows[-1].split(",")
+    loss = header.index("train_loss")
+    assert len(rows) == 7 and float(last[loss]) < float(first[loss])
+    assert json.loads((tmp_path / "metrics.json").read_text())["epoch"] == 6 == final["epoch"]
+    for key in ("val_loss", "val_auc", "val_precision_08"):
+        assert key in final
+    from more.grasp.data import drop_scene
+
+    world.load(drop_scene(99, 5, CollectConfig(objects=6)))
+    obs = world.observe()
+    a, b = GPNGrasp(str(tmp_path)), GPNGrasp(str(tmp_path))
+    np.testing.assert_array_equal(a.scores(obs), b.scores(obs))
+    est = a.evaluate(obs)
+    assert obs.seg[est.row, est.col] == obs.target_label and 0 <= est.angle_index < 16
+
+
+def test_killed_training_resumes_from_its_checkpoint(data, tmp_path):
+    code = ("import sys; from more.grasp.train import TrainConfig, train; "
+            f"train(sys.argv[1], sys.argv[2], TrainConfig(model='gpn_fast', model_kwargs={SMALL!r}, epochs=40, "
+            "batch_size=4, lr=3e-3, val_every=4), progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(data), str(tmp_path)], cwd=ROOT)
+    deadline = time.monotonic() + 120
+    ckpt = tmp_path / "checkpoint.pt"
+    while time.monotonic() < deadline and not (ckpt.exists() and load_checkpoint(ckpt)["epoch"] >= 2):
+        time.sleep(0.1)
+    proc.kill()
+    proc.wait()
+    done = load_checkpoint(ckpt)["epoch"]
+    assert 2 <= done < 40 and not (tmp_path / "model.pt").exists()
+    before = (tmp_path / "metrics.csv").read_text().splitlines()
+    final = train(data, tmp_path, TrainConfig(model="gpn_fast", model_kwargs=SMALL, epochs=40, batch_size=4,
+                                              lr=3e-3, val_every=4), progress=False)
+    after = (tmp_path / "metrics.csv").read_text().splitlines()
+    assert final["epoch"] == 40 and len(after) == 41
+    assert after[: done + 1] == before[: done + 1], "finished epochs are kept, not rerun"
+
+
+def test_corrupt_or_foreign_checkpoints_are_named(data, tmp_path):
+    train(data, tmp_path, cfg(epochs=1), progress=False)
+    (tmp_path / "model.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="model.pt"):
+        GPNGrasp(str(tmp_path))
+    with pytest.raises(CheckpointError, match="another training config"):
+        train(data, tmp_path, cfg(epochs=1, lr=1e-4), progress=False)
+
+
+def test_gpn_evaluator_runs_an_episode(data, tmp_path, world):
+    from more.cases import Case, CaseObject
+    from more.episode import EpisodeConfig, run_episode
+    from more.grasp import AnalyticGrasp
+    from more.planner import TreePlanner
+    from more.sim.blocks import PALETTE
+    from more.sim.world import World
+
+    train(data, tmp_path, cfg(epochs=2), progress=False)
+    case = Case((CaseObject("cube", tuple(c / 255 for c in PALETTE[0]), (0.5, 0.0, 0.0235), (0, 0, 0)),))
+    with World() as planning:
+        ep = run_episode(case, 0, 0, TreePlanner(budget=2), world, planning, GPNGrasp(str(tmp_path)),
+                         EpisodeConfig(max_actions=2), planning_grasp=AnalyticGrasp())
+    assert ep.num_actions >= 1 and ep.reason in ("grasped", "action_cap", "no_push")
