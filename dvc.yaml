@@ -33,8 +33,6 @@ stages:
     plots:
       - runs/train_gpn/metrics.csv:
           cache: false
-          x: epoch
-          y: [train_loss, val_loss, val_auc, val_precision_08]
   gpn_eval:
     cmd: python -m more.grasp.evaluate --model-dir runs/train_gpn --out runs/gpn_eval
     deps:
@@ -61,3 +59,8 @@ stages:
       - runs/demo/episode-000.rrd
       - runs/demo/result.json:
           cache: false
+
+plots:
+  - runs/train_gpn/metrics.csv:
+      x: epoch
+      y: [train_loss, val_loss, val_auc, val_precision_08]

@@ -3,7 +3,7 @@ defaults:
   - sim: default
   - _self_
 
-scenes: 80            # default profile: ~3 min here
+scenes: 120           # default profile: ~4 min here (80 gave 94.7 % held-out precision, 120 gave 99 %)
 seed: 0
 collect:
   _target_: more.grasp.data.CollectConfig

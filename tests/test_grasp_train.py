@@ -96,3 +96,17 @@ def test_gpn_evaluator_runs_an_episode(data, tmp_path, world):
         ep = run_episode(case, 0, 0, TreePlanner(budget=2), world, planning, GPNGrasp(str(tmp_path)),
                          EpisodeConfig(max_actions=2), planning_grasp=AnalyticGrasp())
     assert ep.num_actions >= 1 and ep.reason in ("grasped", "action_cap", "no_push")
+
+
+def test_held_out_evaluation_compares_evaluators(data, tmp_path, world):
+    from more.grasp import AnalyticGrasp
+    from more.grasp.evaluate import summarise, trial_grasps
+
+    train(data, tmp_path, cfg(epochs=1), progress=False)
+    trials = trial_grasps({"analytic": AnalyticGrasp(), "gpn": GPNGrasp(str(tmp_path))}, 2, 77, targets=2,
+                          world=world, progress=False)
+    assert len(trials) == 2 * 2 * 2 and set(trials["success"]) <= {0, 1}
+    table = summarise(trials).set_index("evaluator")
+    assert list(table.index) == ["analytic", "gpn"] and (table["grasps"] == 4).all()
+    above = trials[(trials.evaluator == "analytic") & (trials.score > 0.8)]
+    assert table.loc["analytic", "above_08"] == len(above)

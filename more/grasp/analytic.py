@@ -205,7 +205,8 @@ class AnalyticGrasp:
             prof = sign * ext[band]  # smaller = more outward on this side
             prof = np.where(np.abs(prof) >= big, np.inf, prof)
             edge = np.minimum(prof[:, 0], prof[:, -1])
-            ok &= ~(prof[:, hw] - edge > limit)  # no target on the centre line: judged by the edges only
+            with np.errstate(invalid="ignore"):  # inf - inf where a band row holds no target: not a slope
+                ok &= ~(prof[:, hw] - edge > limit)
         return ok
 
 

@@ -64,7 +64,7 @@ def summarise(trials: pd.DataFrame, threshold: float = 0.8) -> pd.DataFrame:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m more.grasp.evaluate", description=__doc__.splitlines()[0])
     ap.add_argument("--model-dir", default="runs/train_gpn", help="train_gpn output folder")
-    ap.add_argument("--scenes", type=int, default=20)
+    ap.add_argument("--scenes", type=int, default=60)
     ap.add_argument("--seed", type=int, default=1000, help="scene seed (training uses 0)")
     ap.add_argument("--targets", type=int, default=3, help="targets per scene")
     ap.add_argument("--out", default="runs/gpn_eval")
