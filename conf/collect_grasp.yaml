@@ -10,7 +10,8 @@ collect:
   objects: 10
   trials: 40
   analytic: 0.4       # share of analytic proposals (mostly successes); the rest random pixels
-  model: 0.0
+  model: 0.0          # share proposed by the current network (needs model_dir)
+model_dir: null       # a train_gpn output folder, for collection rounds after the first
 out: runs/grasp_data
 
 hydra:

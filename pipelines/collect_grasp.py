@@ -11,7 +11,7 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.grasp.data import collect
+from more.grasp.data import collect, per_object
 from more.sim.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
@@ -19,8 +19,13 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 @hydra.main(config_path=CONF, config_name="collect_grasp", version_base="1.3")
 def main(cfg: DictConfig) -> None:
+    model = None
+    if cfg.model_dir:  # explore with the current network as well (collect.model = its share)
+        from more.grasp.gpn import GPNGrasp  # noqa: PLC0415  (torch only when a network is used)
+
+        model = per_object(GPNGrasp(cfg.model_dir, post_checks="stable"))
     with World(instantiate(cfg.sim)) as world:
-        manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world)
+        manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world, model)
     print(f"{manifest['scenes']} scenes, {manifest['executed']} grasps ({manifest['successes']} successes), "
           f"{manifest['labels']} labels -> {cfg.out}")
 

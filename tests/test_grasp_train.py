@@ -110,3 +110,18 @@ def test_held_out_evaluation_compares_evaluators(data, tmp_path, world):
     assert list(table.index) == ["analytic", "gpn"] and (table["grasps"] == 4).all()
     above = trials[(trials.evaluator == "analytic") & (trials.score > 0.8)]
     assert table.loc["analytic", "above_08"] == len(above)
+
+
+def test_collection_can_explore_with_the_current_network(data, tmp_path, world):
+    from more.grasp.data import KIND_EXECUTED, drop_scene, iter_shards, per_object
+
+    train(data, tmp_path / "m", cfg(epochs=1), progress=False)
+    gpn = GPNGrasp(str(tmp_path / "m"))
+    config = CollectConfig(objects=5, trials=4, analytic=0.0, model=0.5)
+    collect(tmp_path / "d", 1, seed=9, config=config, world=world, model=per_object(gpn), progress=False)
+    (_, shard), = list(iter_shards(tmp_path / "d"))
+    ex = shard["kind"] == KIND_EXECUTED
+    world.load(drop_scene(0, 9, config))
+    best = per_object(gpn)(world.observe())[:2]
+    got = set(zip(shard["row"][ex][:2].tolist(), shard["col"][ex][:2].tolist(), strict=True))
+    assert {(e.row, e.col) for e in best} == got, "the first proposals are the network's best grasps"

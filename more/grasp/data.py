@@ -113,6 +113,18 @@ def collision_orientations(obs: Observation, row: int, col: int, depth: float, c
     return hit
 
 
+def per_object(evaluator) -> Callable[[Observation], list[GraspEstimate]]:
+    """Exploration by a grasp evaluator (e.g. the current GPN): its best grasp for each object as
+    the target, best first."""
+
+    def propose(obs: Observation) -> list[GraspEstimate]:
+        labels = [int(v) for v in np.unique(obs.seg) if v > 0]
+        found = [evaluator.evaluate(Observation(obs.color, obs.height, obs.seg, target_label=k)) for k in labels]
+        return sorted(found, key=lambda e: -e.score)
+
+    return propose
+
+
 def _proposals(obs: Observation, rng: np.random.Generator, config: CollectConfig, analytic: AnalyticGrasp,
                model: Callable[[Observation], list[GraspEstimate]] | None) -> list[tuple[int, int, int]]:
     labels = [int(v) for v in np.unique(obs.seg) if v > 0]
