@@ -103,6 +103,9 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
             if not out.valid:
                 reason = "blowup"
                 break
+            if execution.target_index in execution.outside():  # lifted and dropped off the table
+                reason = "target_lost"
+                break
             continue
         t_plan = time.perf_counter()
         result = planner.plan(model, execution.snapshot(), rng)
