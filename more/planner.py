@@ -6,7 +6,7 @@ Configured by ``conf/planner/*.yaml``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,7 +34,7 @@ class TreePlanner:
 
     def __post_init__(self) -> None:
         if self.search.budget != self.budget:
-            self.search = SearchConfig(**{**self.search.__dict__, "budget": int(self.budget)})
+            self.search = replace(self.search, budget=int(self.budget))
 
     def plan(self, model: PlanningModel, snapshot: Snapshot, rng: np.random.Generator) -> SearchResult:
         """Search from ``snapshot``; ``rng`` drives random rollouts."""

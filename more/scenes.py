@@ -21,8 +21,7 @@ GENERATOR_VERSION = 1
 
 def paper_cases(folder: str = "simple") -> list[Case]:
     """The paper's cases of ``folder`` (``simple`` or ``train``), or [] when they are absent."""
-    path = PAPER_CASES / folder
-    return load_dir(path) if path.is_dir() else []
+    return paper_suite(folder) if (PAPER_CASES / folder).is_dir() else []
 
 
 def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0.8,

@@ -63,8 +63,7 @@ class GPNGrasp:
         return self
 
     def _ready(self, post_checks: str | bool, analytic: AnalyticGraspConfig | None) -> None:
-        mode = {True: "stable", False: "none"}.get(post_checks, post_checks) if isinstance(post_checks, bool) \
-            else str(post_checks)
+        mode = ("stable" if post_checks else "none") if isinstance(post_checks, bool) else str(post_checks)
         if mode not in POST_CHECKS:
             raise ValueError(f"post_checks must be one of {POST_CHECKS}, got {post_checks!r}")
         self.model.to(self.device).eval()
