@@ -35,7 +35,7 @@ bench: setup
 	$(PY) -m more.bench
 
 lint: setup
-	$(VENV)/bin/ruff check more pipelines tests
+	$(VENV)/bin/ruff check more pipelines tests reports
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -124,6 +124,32 @@ def bench_gpn_paper_state(world: World, cases: list[Case]) -> float:
     return _bench_gpn("gpn_paper", world, cases, 10)
 
 
+def _bench_ppn(name: str, world: World, cases: list[Case], reps: int) -> float:
+    import torch  # noqa: PLC0415
+
+    from more.nets.ppn import build_ppn  # noqa: PLC0415
+    from more.push.prior import PPNPrior  # noqa: PLC0415
+
+    torch.manual_seed(0)
+    model = build_ppn(name).eval().to(memory_format=torch.channels_last)
+    prior = PPNPrior(model=model)
+    rng = np.random.default_rng(0)
+    states = [(obs, sample_pushes(obs, rng)) for _, obs in _cycle(world, cases, reps)]
+    prior.score(*states[0])  # first call pays oneDNN's kernel selection
+    return _median_ms([_timed(lambda s=s: prior.score(*s)) for s in states])
+
+
+def bench_ppn_state(world: World, cases: list[Case]) -> float:
+    """CPU default PPN (ppn_fast): every candidate push of one state in one batch (input rotation,
+    forward, window max), ms."""
+    return _bench_ppn("ppn_fast", world, cases, REPS)
+
+
+def bench_ppn_paper_state(world: World, cases: list[Case]) -> float:
+    """The paper's PPN (a ResNet-34-FPN forward at 320 per candidate, one batch) on this CPU, ms; 10 states."""
+    return _bench_ppn("ppn_paper", world, cases, 10)
+
+
 def bench_snapshot_restore(world: World, cases: list[Case]) -> float:
     out = []
     for _ in _cycle(world, cases, REPS):
@@ -139,6 +165,8 @@ BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
     "snapshot_restore_ms": bench_snapshot_restore,
     "gpn_state_ms": bench_gpn_state,
     "gpn_paper_state_ms": bench_gpn_paper_state,
+    "ppn_state_ms": bench_ppn_state,
+    "ppn_paper_state_ms": bench_ppn_paper_state,
     "mcts50_decision_s": bench_mcts50_decision,
 }
 

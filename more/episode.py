@@ -9,13 +9,14 @@ no push can be planned, or ``max_actions`` is reached (the reference has no cap)
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from more.cases import Case
 from more.grasp.base import GraspEvaluator
-from more.planner import TreePlanner
+from more.planner import Planner
 from more.planning import PlanningModel
 from more.record import NullRecorder, Recorder
 from more.search.types import Node, SearchResult
@@ -67,13 +68,15 @@ class Episode:
         return asdict(self)
 
 
-def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, execution: World, planning: World,
+def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: World, planning: World,
                 grasp: GraspEvaluator, config: EpisodeConfig | None = None,
                 recorder: Recorder | NullRecorder | None = None,
-                planning_grasp: GraspEvaluator | None = None) -> Episode:
+                planning_grasp: GraspEvaluator | None = None,
+                on_search: Callable[[int, SearchResult], None] | None = None) -> Episode:
     """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts).
     ``grasp`` decides execution grasps (> ``grasp_threshold``); ``planning_grasp`` (default: the same)
-    scores the planning world's states (terminal above 1.0)."""
+    scores the planning world's states (terminal above 1.0); ``on_search(step, result)`` sees every
+    search (data collection dumps its tree)."""
     config = config or EpisodeConfig()
     rec = recorder or NullRecorder()
     rng = np.random.default_rng(seed)
@@ -108,8 +111,10 @@ def run_episode(case: Case, trial: int, seed: int, planner: TreePlanner, executi
                 break
             continue
         t_plan = time.perf_counter()
-        result = planner.plan(model, execution.snapshot(), rng)
+        result = planner.plan(model, execution.snapshot(), rng, obs)
         plan_s += time.perf_counter() - t_plan
+        if on_search is not None:
+            on_search(step, result)
         decisions += 1
         simulations += result.stats.simulations
         rec.log_scalars(step, plan_s=plan_s, simulations=result.stats.simulations, value=result.value)

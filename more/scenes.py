@@ -8,15 +8,17 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
-from more.cases import Case, generate_suite, load_dir, save
+import numpy as np
+
+from more.cases import Case, generate_adversarial, generate_suite, load_dir, save
 from more.grasp.analytic import AnalyticGrasp
 from more.grasp.base import GraspEvaluator
 from more.sim.world import World
 
 PAPER_CASES = Path(__file__).resolve().parents[2] / "shared" / "paper-cases"
+"""Where the paper's case files live when the workplace provides them (never copied into the project)."""
 GENERATOR_VERSION = 1
 """Bump when the generators or the adversarial filter change, so cached suites are regenerated."""
-"""Where the paper's case files live when the workplace provides them (never copied into the project)."""
 
 
 def paper_cases(folder: str = "simple") -> list[Case]:
@@ -100,3 +102,16 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list
     tmp.write_text(json.dumps(manifest, indent=2) + "\n")
     tmp.replace(mpath)
     return cases
+
+
+def training_suite(seed: int = 1, n_cases: int = 12, min_objects: int = 5, max_objects: int = 11) -> list[Case]:
+    """Seeded training arrangements ``train-000``...: tight clutter (``generate_adversarial``) with
+    ``min_objects``..``max_objects`` blocks, unfiltered (a switched target is often graspable at once,
+    which the episode then simply grasps). Arrangement i depends only on (seed, i); keep ``seed`` apart
+    from the evaluation suites' (``cases=generated`` uses 0)."""
+    out = []
+    for i in range(n_cases):
+        rng = np.random.default_rng([seed, 7919, i])
+        n = int(rng.integers(min_objects, max_objects + 1))
+        out.append(generate_adversarial(rng, n, name=f"train-{i:03d}"))
+    return out

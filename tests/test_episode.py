@@ -86,7 +86,7 @@ class ShoveOut:
 
     name, budget = "shove", 0
 
-    def plan(self, model, snapshot, rng):
+    def plan(self, model, snapshot, rng, observation):
         rc = model.world.workspace.world_to_pix(snapshot.positions()[0, :2])
         push = Push((int(rc[0]), int(rc[1]) + 20), (int(rc[0]), int(rc[1]) - 30), 1)
         root = Node(Step(None), 0)

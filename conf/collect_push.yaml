@@ -1,0 +1,29 @@
+# PPN data collection (pipelines/collect_push.py): MCTS plays every (arrangement, switch, trial)
+# with the paper's collection settings and every search tree is stored (more/push/store.py).
+defaults:
+  - sim: default
+  - grasp@grasp.execution: analytic
+  - grasp@grasp.planning: analytic
+  - planner: mcts
+  - cases: train_generated
+  - _self_
+
+planner:
+  budget: 300           # N_max for collection (reference-facts §8)
+  search:
+    max_depth: 4
+    early_stop: true    # trees are saved with early stop on (unlike the reference as shipped, §13.4)
+    early_after: 50     # ... but only after 50 iterations
+switches: [0, 1, 2, 3, 4]   # object k becomes the target (k beyond an arrangement's objects: skipped)
+trials: 1             # episodes per (arrangement, switch); the paper ran 5
+seed: 0
+workers: 2            # worker processes, one execution + one planning PyBullet client each
+max_actions: 15
+grasp_threshold: 0.8
+out: runs/push_data
+
+hydra:
+  run:
+    dir: ${out}/.hydra-run
+  job:
+    chdir: false

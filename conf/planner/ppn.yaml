@@ -1,0 +1,9 @@
+# The PPN-only baseline (reference-facts §11): no search; grasp above the threshold, otherwise
+# execute the candidate push the trained PPN scores best.
+_target_: more.planner.PPNPlanner
+name: ppn
+budget: 0             # nothing is searched
+prior:
+  _target_: more.push.prior.PPNPrior
+  model_dir: runs/train_ppn/stage2   # a train_ppn output folder (model.json + model.pt)
+  device: auto

@@ -1,0 +1,16 @@
+# Training of the push network (pipelines/train_ppn.py), one stage per run:
+#   python -m pipelines.train_ppn                 # stage 1 -> runs/train_ppn/stage1
+#   python -m pipelines.train_ppn train=ppn_stage2 out=runs/train_ppn/stage2
+defaults:
+  - model: ppn_fast
+  - train: ppn_stage1
+  - _self_
+
+data: runs/push_data
+out: runs/train_ppn/stage1
+
+hydra:
+  run:
+    dir: ${out}/.hydra-run
+  job:
+    chdir: false

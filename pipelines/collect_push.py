@@ -1,0 +1,38 @@
+"""Collect PPN training data with MCTS: ``python -m pipelines.collect_push [cases=paper_train] [workers=2]``.
+
+Resumable: complete shards are kept, the missing ones are played again from their seeds.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig, OmegaConf
+
+from more.episode import EpisodeConfig
+from more.grasp import build_evaluators
+from more.push.collect import Collector, collect, shard_specs
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="collect_push", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    collector = Collector(instantiate(cfg.planner), instantiate(cfg.sim), grasp, planning_grasp,
+                          EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
+    specs = shard_specs(instantiate(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
+    settings = OmegaConf.to_container(cfg, resolve=True)
+    for key in ("out", "workers", "hydra", "cases", "switches", "trials"):  # how a shard is played, not which
+        settings.pop(key, None)
+    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings)
+    run = out["run"]
+    print(f"{out['shards']} shards, {out['decisions']} trees, {out['records']} transitions -> {cfg.out}; "
+          f"this run: {run['shards']} shards, {run['records']} transitions in {run['seconds']:.0f} s "
+          f"({run['transitions_per_min']} per min, {run['workers']} workers)")
+
+
+if __name__ == "__main__":
+    main()

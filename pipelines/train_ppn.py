@@ -1,0 +1,30 @@
+"""Train the push network, one stage per run (``conf/train_ppn.yaml``)::
+
+    python -m pipelines.train_ppn                                          # stage 1
+    python -m pipelines.train_ppn train=ppn_stage2 out=runs/train_ppn/stage2  # stage 2 from stage 1
+
+Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, metrics.json/csv.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig, OmegaConf
+
+from more.push.train import PPNTrainConfig, train
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="train_ppn", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    settings = OmegaConf.to_container(cfg.train, resolve=True)
+    config = PPNTrainConfig(model=cfg.model.name, model_kwargs=dict(cfg.model.kwargs), **settings)
+    final = train(cfg.data, cfg.out, config)
+    print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in final.items()))
+
+
+if __name__ == "__main__":
+    main()

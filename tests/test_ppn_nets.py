@@ -1,0 +1,41 @@
+"""PPN architectures: shapes, the reference head's details, and a near-zero untrained output."""
+
+import torch
+from torch import nn
+
+from more.nets import count_parameters
+from more.nets.ppn import PPNFast, PPNPaper, build_ppn
+
+
+def test_paper_ppn_matches_the_reference_layout():
+    torch.manual_seed(0)
+    m = PPNPaper().eval()
+    assert m.backbone.body.conv1.in_channels == 2
+    assert len(m.backbone.body.layer3) == 6  # ResNet-34: 3, 4, 6, 3 blocks
+    head_convs = [c for c in m.head.modules() if isinstance(c, nn.Conv2d)]
+    assert [c.kernel_size for c in head_convs] == [(3, 3), (3, 3), (1, 1), (1, 1)]
+    assert all(c.bias is None and c.padding == (0, 0) for c in head_convs)
+    assert [c.out_channels for c in head_convs] == [256, 128, 32, 1]
+    with torch.no_grad():
+        p2 = m.backbone(torch.zeros(1, 2, 320, 320))
+        assert p2.shape == (1, 256, 80, 80)
+        assert m.head.block1(p2).shape[-1] == 76  # unpadded convs, stretched back by the upsampling
+        assert m(torch.rand(1, 2, 320, 320)).shape == (1, 1, 320, 320)
+
+
+def test_fast_ppn_reads_a_smaller_input_and_starts_near_zero():
+    torch.manual_seed(0)
+    m = build_ppn("ppn_fast").eval()
+    assert isinstance(m, PPNFast) and m.input_size == 160
+    x = torch.zeros(3, 2, 160, 160)  # an obstacle (label 50) and the target, as ppn_input draws them
+    x[:, 1, 60:80, 60:80] = 50 / 255
+    x[:, :, 90:100, 70:90] = 1.0
+    with torch.no_grad():
+        y = m(x)
+    assert y.shape == (3, 1, 320, 320) and y.abs().mean() < 0.1
+    assert count_parameters(m) < count_parameters(PPNPaper()) / 20
+    cl = build_ppn("ppn_fast").eval().to(memory_format=torch.channels_last)
+    cl.load_state_dict(m.state_dict())
+    x = torch.rand(2, 2, 160, 160)
+    with torch.no_grad():
+        torch.testing.assert_close(cl(x), m(x), rtol=1e-4, atol=1e-5)

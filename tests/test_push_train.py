@@ -1,0 +1,182 @@
+"""PPN training on a tiny real collection: loss goes down, resume and reload are exact, the split and the
+agreement metric behave, stage 2 composes, and ``planner=ppn`` runs through the evaluate CLI."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from torch import nn
+
+from more.episode import EpisodeConfig
+from more.grasp.analytic import AnalyticGrasp
+from more.nets.ppn import build_ppn
+from more.planner import TreePlanner
+from more.push.collect import Collector, collect, shard_specs
+from more.push.labels import PushGeometry
+from more.push.prior import PPNPrior, load_model, score_pushes
+from more.push.train import PPNTrainConfig, PushData, agreement, random_hit_rate, train, weighted_loss
+from more.record import rerun_cli_env
+from more.scenes import training_suite
+from more.search import SearchConfig
+from more.sim.config import SimConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY_MODEL = {"width": 12, "fpn_channels": 12, "input_size": 64}
+
+
+@pytest.fixture(scope="module")
+def data_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("ppn") / "data"
+    planner = TreePlanner(budget=12, search=SearchConfig(max_depth=4, early_after=4))
+    collector = Collector(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig())
+    specs = shard_specs(training_suite(seed=5, n_cases=4, min_objects=5, max_objects=6), [0, 1], 1, seed=5)
+    collect(out, specs, collector, seed=5, workers=1, progress=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def data(data_dir) -> PushData:
+    d = PushData.load(data_dir)
+    assert len(d.records) > 20 and d.records["arrangement"].nunique() == 4
+    return d
+
+
+def cfg(**kw) -> PPNTrainConfig:
+    base = dict(model="ppn_fast", model_kwargs=TINY_MODEL, epochs=1, batch_size=8, lr=1e-3, val_every=2, seed=0)
+    return PPNTrainConfig(**{**base, **kw})
+
+
+def test_a_few_steps_reduce_the_loss(data):
+    torch.manual_seed(0)
+    model = build_ppn("ppn_fast", **TINY_MODEL)
+    x, t, w = data.batch(np.arange(8), model.input_size)
+    assert x.shape == (8, 2, 64, 64) and t.shape == w.shape == (8, 320, 320)
+    opt = torch.optim.Adam(model.parameters(), lr=3e-3)
+    losses = []
+    for _ in range(20):
+        loss = weighted_loss(model(x), t, w, 0.8)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        losses.append(loss.item())
+    assert losses[-1] < 0.5 * losses[0]
+
+
+def test_split_is_by_arrangement_and_ratio_keeps_a_fraction(data):
+    train_rows, val_rows = data.split(val_every=2)
+    arr = data.records["arrangement"]
+    assert set(arr.iloc[train_rows]).isdisjoint(arr.iloc[val_rows])
+    assert set(arr.iloc[val_rows]) == {"train-000", "train-002"}
+    half, val_again = data.split(val_every=2, data_ratio=0.5)
+    assert set(arr.iloc[half]) == {"train-001"} and np.array_equal(val_again, val_rows)
+
+
+def test_random_baseline_by_hand():
+    assert random_hit_rate(4, 1, 1) == pytest.approx(0.25)
+    assert random_hit_rate(4, 1, 3) == pytest.approx(0.75)
+    assert random_hit_rate(5, 2, 3) == pytest.approx(0.9)
+    assert random_hit_rate(2, 1, 3) == 1.0
+
+
+class Constant(nn.Module):
+    """Scores every push equally, so the ranking is the records' order (stable sort)."""
+
+    input_size = 32
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.w = nn.Parameter(torch.zeros(1))
+
+    def forward(self, x):
+        return torch.zeros(len(x), 1, 320, 320) + self.w
+
+
+def test_agreement_counts_roots_where_the_top_ranked_push_is_mctss_best(data):
+    rows = np.arange(len(data.records))
+    got = agreement(Constant(), data, rows)
+    roots = [g for _, g in data.records[data.records["depth"] == 0].groupby("root") if len(g) >= 2]
+    first_best = [g["label"].iloc[0] >= g["label"].max() - 1e-6 for g in roots]
+    assert got["val_roots"] == len(roots) > 0
+    assert got["val_top1"] == pytest.approx(np.mean(first_best))
+    assert got["val_top3"] == pytest.approx(np.mean([(g["label"].iloc[:3] >= g["label"].max() - 1e-6).any()
+                                                     for g in roots]))
+    assert 0 < got["random_top1"] < got["random_top3"] <= 1
+
+
+def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
+    straight = train(data, tmp_path / "straight", cfg(epochs=2), progress=False)
+    sliced = tmp_path / "sliced"
+    train(data, sliced, cfg(epochs=2), progress=False, max_epochs=1)  # a job cut after one epoch
+    assert torch.load(sliced / "checkpoint.pt", weights_only=True)["epoch"] == 1
+    resumed = train(data, sliced, cfg(epochs=2), progress=False)
+    assert {k: v for k, v in resumed.items() if k != "seconds"} == pytest.approx(
+        {k: v for k, v in straight.items() if k != "seconds"})
+    a = torch.load(tmp_path / "straight" / "model.pt", weights_only=True)
+    b = torch.load(sliced / "model.pt", weights_only=True)
+    for k in a:
+        torch.testing.assert_close(a[k], b[k], rtol=0, atol=1e-6)
+    metrics = pd.read_csv(sliced / "metrics.csv")
+    assert list(metrics["epoch"]) == [1, 2] and {"val_loss", "val_top1", "val_top3", "random_top3"} <= set(metrics)
+    assert straight["val_records"] > 0 and straight["train_records"] > 0
+    # reload: model.pt through load_model scores exactly as the checkpoint's weights do
+    model = load_model(tmp_path / "straight", device="cpu")
+    again = build_ppn("ppn_fast", **TINY_MODEL)
+    again.load_state_dict(torch.load(tmp_path / "straight" / "checkpoint.pt", weights_only=True)["model"])
+    rows = data.records[data.records["parent"] == data.records["parent"].iloc[0]]
+    pushes = [PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)) for r in rows.itertuples()]
+    p = int(rows["parent"].iloc[0])
+    got = score_pushes(model, data.target[p], data.objects[p], pushes)
+    np.testing.assert_allclose(got, score_pushes(again.eval(), data.target[p], data.objects[p], pushes), atol=1e-6)
+    assert got.shape == (len(pushes),) and (got >= 0).all() and (got <= 1.2).all()
+
+
+def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
+    with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
+        c = compose("train_ppn", overrides=["train=ppn_stage2"])
+    assert (c.train.batch_size, c.train.lr, c.train.init) == (28, 1e-5, "runs/train_ppn/stage1/model.pt")
+    assert c.train.beta == 0.8 and c.model.name == "ppn_fast"
+    one = tmp_path / "one"
+    train(data, one, cfg(), progress=False)
+    two = tmp_path / "two"
+    out = train(data, two, cfg(init=str(one / "model.pt"), batch_size=28, lr=1e-9), progress=False)
+    a = torch.load(one / "model.pt", weights_only=True)
+    b = torch.load(two / "model.pt", weights_only=True)
+    conv = "backbone.body.conv1.weight"
+    torch.testing.assert_close(a[conv], b[conv], rtol=0, atol=1e-5)  # lr ~0: stage 2 stays at stage 1
+    assert out["epoch"] == 1
+
+
+def test_ppn_planner_runs_an_episode_through_the_evaluate_cli(data_dir, tmp_path):
+    model_dir = tmp_path / "model"
+    train(data_dir, model_dir, cfg(), progress=False)
+    assert PPNPrior(model_dir, device="cpu").model.input_size == 64
+    cases_dir = tmp_path / "cases"
+    cases_dir.mkdir()
+    from more.cases import save  # noqa: PLC0415
+
+    for case in training_suite(seed=9, n_cases=1, min_objects=5, max_objects=5):
+        save(case, cases_dir / f"{case.name}.txt")
+    out = tmp_path / "eval"
+    args = ["planner=ppn", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
+            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "max_actions=4"]
+    r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=rerun_cli_env(),
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    episodes = pd.read_csv(out / "episodes.csv")
+    assert list(episodes["planner"]) == ["ppn"] and episodes.loc[0, "budget"] == 0
+    assert episodes.loc[0, "simulations"] == 0 and episodes.loc[0, "num_actions"] >= 1
+    assert (out / "train-000-t0.rrd").is_file()
+
+
+def test_label_figure_is_drawn_from_a_dataset(data_dir, tmp_path):
+    from reports.fig_ppn_labels import draw  # noqa: PLC0415
+
+    out = draw(data_dir, tmp_path / "labels.png")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
