@@ -58,6 +58,7 @@ stages:
       - more/planning.py
       - more/planner.py
       - more/episode.py
+      - more/evaluation.py
       - more/grasp/analytic.py
       - more/push/collect.py
       - more/push/store.py

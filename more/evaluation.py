@@ -14,7 +14,7 @@ from more.cases import Case
 from more.episode import Episode, EpisodeConfig, run_episode
 from more.grasp.base import GraspEvaluator
 from more.metrics import EPISODE_COLUMNS, summarise
-from more.planner import TreePlanner
+from more.planner import Planner
 from more.record import NullRecorder, Recorder
 from more.sim.config import SimConfig
 from more.sim.world import World
@@ -41,7 +41,7 @@ def record_mode(value: object) -> str:
     return mode
 
 
-def evaluate(cases: Sequence[Case], planner: TreePlanner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
+def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
              seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
              planning_grasp: GraspEvaluator | None = None) -> pd.DataFrame:
     """Every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
@@ -77,7 +77,7 @@ def evaluate(cases: Sequence[Case], planner: TreePlanner, sim: SimConfig, grasp:
     return table
 
 
-def _finished(log: Path, planner: TreePlanner) -> dict[tuple[str, int, int], dict]:
+def _finished(log: Path, planner: Planner) -> dict[tuple[str, int, int], dict]:
     done: dict[tuple[str, int, int], dict] = {}
     if log.is_file():
         for line in log.read_text().splitlines():

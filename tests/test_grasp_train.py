@@ -12,9 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from more.checkpoint import CheckpointError, load_checkpoint
 from more.grasp.data import CollectConfig, collect
 from more.grasp.gpn import GPNGrasp
-from more.grasp.train import CheckpointError, TrainConfig, load_checkpoint, train
+from more.grasp.train import TrainConfig, train
 
 ROOT = Path(__file__).resolve().parents[1]
 # width 8 crashes in oneDNN's channels_last backward on this CPU (torch 2.13): 16 is the smallest used

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from more.checkpoint import CheckpointError, load_checkpoint
 from more.grasp.analytic import AnalyticGrasp, AnalyticGraspConfig
 from more.grasp.base import GraspEstimate
-from more.grasp.train import CheckpointError, load_checkpoint
 from more.nets import build_gpn, gpn_input
 from more.sim.observation import Observation
 

@@ -12,8 +12,6 @@ weights and ``model.json`` the architecture, both read by ``more.grasp.gpn.GPNGr
 from __future__ import annotations
 
 import json
-import math
-import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,14 +21,11 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
+from more.checkpoint import atomic_save, make_optimizer, resume, save_epoch
 from more.grasp.base import N_ORIENTATIONS
 from more.grasp.data import KIND_EXECUTED, iter_shards
 from more.nets import build_gpn, gpn_input
 from more.sim.observation import Observation
-
-
-class CheckpointError(ValueError):
-    """A checkpoint that cannot be loaded; the message names the file."""
 
 
 @dataclass(frozen=True)
@@ -123,20 +118,6 @@ def _loss(model: nn.Module, batch: list[tuple[torch.Tensor, np.ndarray, np.ndarr
     return total / max(wsum, 1e-9), preds
 
 
-def _atomic_save(obj, path: Path) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-
-
-def load_checkpoint(path: str | Path) -> dict:
-    """``torch.load(weights_only=True)``; ``CheckpointError`` naming the file when unreadable."""
-    try:
-        return torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as e:  # torch raises many types for a truncated or foreign file
-        raise CheckpointError(f"{path}: cannot load checkpoint ({type(e).__name__}: {e})") from None
-
-
 def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, progress: bool = True) -> dict:
     """Train (or resume) and return the final metrics."""
     cfg = config or TrainConfig()
@@ -152,24 +133,12 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
         raise ValueError(f"{data}: {len(scenes)} scenes give no training or no validation scene")
     kwargs = dict(cfg.model_kwargs or {})
     model = build_gpn(cfg.model, **kwargs).to(memory_format=torch.channels_last)
-    params = [p for p in model.parameters() if p.requires_grad]
-    if cfg.optimizer == "adam":
-        opt: torch.optim.Optimizer = torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
-    elif cfg.optimizer == "sgd":
-        opt = torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
-    else:
-        raise ValueError(f"optimizer must be 'adam' or 'sgd', got {cfg.optimizer!r}")
+    opt = make_optimizer(cfg.optimizer, [p for p in model.parameters() if p.requires_grad], cfg.lr,
+                         cfg.weight_decay, cfg.momentum)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs, eta_min=cfg.lr_min)
-    start, history = 0, []
     ckpt_path = out / "checkpoint.pt"
-    if ckpt_path.is_file():
-        ck = load_checkpoint(ckpt_path)
-        if ck.get("config") != json.dumps(asdict(cfg), sort_keys=True):
-            raise CheckpointError(f"{ckpt_path}: written with another training config; remove it or use a new out")
-        model.load_state_dict(ck["model"])
-        opt.load_state_dict(ck["optimizer"])
-        sched.load_state_dict(ck["scheduler"])
-        start, history = int(ck["epoch"]), json.loads(ck["history"])
+    config_text = json.dumps(asdict(cfg), sort_keys=True)
+    start, history = resume(ckpt_path, config_text, model, opt, sched)
     rng = np.random.default_rng([cfg.seed, start])
     for epoch in tqdm(range(start, cfg.epochs), desc="train gpn", unit="epoch", disable=not progress,
                       initial=start, total=cfg.epochs, dynamic_ncols=True):
@@ -193,11 +162,8 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
         row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)), **evaluate_scenes(model, val_set, cfg.beta),
                "lr": float(opt.param_groups[0]["lr"]), "seconds": time.perf_counter() - t0}
         history.append(row)
-        _atomic_save({"model": model.state_dict(), "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
-                      "epoch": epoch + 1, "history": json.dumps(history),
-                      "config": json.dumps(asdict(cfg), sort_keys=True)}, ckpt_path)
-        _write_metrics(out, history)
-    _atomic_save(model.state_dict(), out / "model.pt")
+        save_epoch(ckpt_path, config_text, model, opt, sched, history)
+    atomic_save(model.state_dict(), out / "model.pt")
     (out / "model.json").write_text(json.dumps({"model": cfg.model, "kwargs": kwargs}, indent=2) + "\n")
     return history[-1] if history else {}
 
@@ -217,18 +183,3 @@ def evaluate_scenes(model: nn.Module, scenes: list[_Scene], beta: float) -> dict
     return {"val_loss": float(np.mean(losses)), "val_auc": auc(sc, lb),
             "val_precision_08": float(lb[above].mean()) if above.any() else float("nan"),
             "val_above_08": int(above.sum()), "val_executed": int(len(lb))}
-
-
-def _write_metrics(out: Path, history: list[dict]) -> None:
-    cols = list(history[0])
-    lines = [",".join(cols)] + [",".join(_fmt(r[c]) for c in cols) for r in history]
-    (out / ".metrics.csv.tmp").write_text("\n".join(lines) + "\n")
-    os.replace(out / ".metrics.csv.tmp", out / "metrics.csv")
-    last = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-            for k, v in history[-1].items() if k != "seconds"}
-    (out / ".metrics.json.tmp").write_text(json.dumps(last, indent=2) + "\n")
-    os.replace(out / ".metrics.json.tmp", out / "metrics.json")
-
-
-def _fmt(v) -> str:
-    return f"{v:.6g}" if isinstance(v, float) and math.isfinite(v) else ("" if isinstance(v, float) else str(v))

@@ -32,7 +32,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from more.grasp.train import CheckpointError, _atomic_save, _write_metrics, load_checkpoint
+from more.checkpoint import atomic_save, load_checkpoint, make_optimizer, resume, save_epoch
 from more.nets.ppn import build_ppn
 from more.push.labels import PushGeometry, label_maps, ppn_input
 from more.push.prior import score_pushes
@@ -183,14 +183,6 @@ def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: fl
     return total / max(len(rows), 1)
 
 
-def _optimizer(cfg: PPNTrainConfig, params) -> torch.optim.Optimizer:
-    if cfg.optimizer == "adam":
-        return torch.optim.Adam(params, lr=cfg.lr, weight_decay=cfg.weight_decay)
-    if cfg.optimizer == "sgd":
-        return torch.optim.SGD(params, lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
-    raise ValueError(f"optimizer must be 'adam' or 'sgd', got {cfg.optimizer!r}")
-
-
 def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig | None = None,
           progress: bool = True, max_epochs: int | None = None) -> dict:
     """Train one stage (or resume it) into ``out``; returns the last epoch's metrics. ``max_epochs``
@@ -213,19 +205,12 @@ def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig |
         model.load_state_dict(load_checkpoint(cfg.init))
     if cfg.channels_last:
         model = model.to(memory_format=torch.channels_last)
-    opt = _optimizer(cfg, [p for p in model.parameters() if p.requires_grad])
+    opt = make_optimizer(cfg.optimizer, [p for p in model.parameters() if p.requires_grad], cfg.lr,
+                         cfg.weight_decay, cfg.momentum)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs, eta_min=cfg.lr_min)
-    start, history = 0, []
     ckpt_path = out / "checkpoint.pt"
     config_text = json.dumps(asdict(cfg), sort_keys=True)
-    if ckpt_path.is_file():
-        ck = load_checkpoint(ckpt_path)
-        if ck.get("config") != config_text:
-            raise CheckpointError(f"{ckpt_path}: written with another training config; remove it or use a new out")
-        model.load_state_dict(ck["model"])
-        opt.load_state_dict(ck["optimizer"])
-        sched.load_state_dict(ck["scheduler"])
-        start, history = int(ck["epoch"]), json.loads(ck["history"])
+    start, history = resume(ckpt_path, config_text, model, opt, sched)
     sizes = {"train_records": len(train_rows), "val_records": len(val_rows)}
     stop = cfg.epochs if max_epochs is None else min(cfg.epochs, start + max_epochs)
     for epoch in tqdm(range(start, stop), desc="train ppn", unit="epoch", disable=not progress,
@@ -249,12 +234,10 @@ def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig |
                "val_loss": validation_loss(model, dataset, val_rows, cfg.beta), **agreement(model, dataset, val_rows),
                "lr": float(opt.param_groups[0]["lr"]), **sizes, "seconds": time.perf_counter() - t0}
         history.append(row)
-        _atomic_save({"model": model.state_dict(), "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
-                      "epoch": epoch + 1, "history": json.dumps(history), "config": config_text}, ckpt_path)
-        _write_metrics(out, history)
+        save_epoch(ckpt_path, config_text, model, opt, sched, history)
     if stop < cfg.epochs:
         return history[-1]
-    _atomic_save(model.state_dict(), out / "model.pt")
+    atomic_save(model.state_dict(), out / "model.pt")
     (out / "model.json").write_text(json.dumps({"model": cfg.model, "kwargs": kwargs}, indent=2) + "\n")
     return history[-1] if history else {}
 
