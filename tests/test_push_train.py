@@ -14,6 +14,7 @@ import torch
 from hydra import compose, initialize_config_dir
 from torch import nn
 
+from more.checkpoint import CheckpointError
 from more.episode import EpisodeConfig
 from more.grasp.analytic import AnalyticGrasp
 from more.nets.ppn import build_ppn
@@ -151,6 +152,9 @@ def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
     conv = "backbone.body.conv1.weight"
     torch.testing.assert_close(a[conv], b[conv], rtol=0, atol=1e-5)  # lr ~0: stage 2 stays at stage 1
     assert out["epoch"] == 1
+    with pytest.raises(CheckpointError, match="model.pt: does not fit ppn_fast"):
+        train(data, tmp_path / "three", cfg(init=str(one / "model.pt"), model_kwargs={**TINY_MODEL, "width": 16}),
+              progress=False)
 
 
 def test_ppn_planner_runs_an_episode_through_the_evaluate_cli(data_dir, tmp_path):

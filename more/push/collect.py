@@ -167,8 +167,8 @@ def collect(folder: str | Path, specs: Sequence[ShardSpec], collector: Collector
     def report(n_new: int) -> None:
         nonlocal records
         records += n_new
-        rate = 60 * records / max(time.perf_counter() - t0, 1e-9)
-        bar.set_postfix(transitions=records, per_min=f"{rate:.0f}")
+        rate = records / max(time.perf_counter() - t0, 1e-9)
+        bar.set_postfix(transitions=records, per_s=f"{rate:.1f}", per_min=f"{60 * rate:.0f}")
 
     try:
         if workers <= 1 or len(todo) <= 1:

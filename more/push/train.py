@@ -32,7 +32,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from more.checkpoint import atomic_save, load_checkpoint, make_optimizer, resume, save_epoch
+from more.checkpoint import CheckpointError, atomic_save, load_checkpoint, make_optimizer, resume, save_epoch
 from more.nets.ppn import build_ppn
 from more.push.labels import PushGeometry, label_maps, ppn_input
 from more.push.prior import score_pushes
@@ -111,10 +111,6 @@ class PushData:
         kept = {n for i, n in enumerate(train) if i % step == 0}
         arr = self.records["arrangement"]
         return np.flatnonzero(arr.isin(kept).to_numpy()), np.flatnonzero(arr.isin(val).to_numpy())
-
-    def geometry(self, i: int) -> PushGeometry:
-        r = self.records.iloc[i]
-        return PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1))
 
     def batch(self, rows: np.ndarray, input_size: int,
               mirror: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -202,7 +198,10 @@ def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig |
     kwargs = dict(cfg.model_kwargs or {})
     model = build_ppn(cfg.model, **kwargs)
     if cfg.init:
-        model.load_state_dict(load_checkpoint(cfg.init))
+        try:
+            model.load_state_dict(load_checkpoint(cfg.init))
+        except RuntimeError as e:  # another architecture
+            raise CheckpointError(f"{cfg.init}: does not fit {cfg.model} {kwargs} ({e})") from None
     if cfg.channels_last:
         model = model.to(memory_format=torch.channels_last)
     opt = make_optimizer(cfg.optimizer, [p for p in model.parameters() if p.requires_grad], cfg.lr,
