@@ -118,7 +118,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
         decisions += 1
         simulations += result.stats.simulations
         rec.log_scalars(step, plan_s=plan_s, simulations=result.stats.simulations, value=result.value)
-        _log_tree(rec, result, model.simulated, step, obs)
+        _log_tree(rec, result, model.simulated, step, obs, with_prior=getattr(planner, "prior", None) is not None)
         if result.action is None:
             reason = "no_push"
             break
@@ -142,7 +142,8 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
                    ";".join(trace))
 
 
-def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: int, episode_step: int, obs) -> None:
+def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: int, episode_step: int, obs,
+              with_prior: bool = False) -> None:
     if not rec.enabled:
         return
     chosen = {id(result.root)}
@@ -152,6 +153,7 @@ def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: i
         chosen.add(id(node))
     nodes = [dict(id=n.uid, parent=n.parent.uid if n.parent else None, depth=n.depth, visits=n.visits,
                   value=n.best_return, reward=n.step.reward,
-                  action=None if n.action is None else (n.action.start, n.action.end), chosen=id(n) in chosen)
+                  action=None if n.action is None else (n.action.start, n.action.end), chosen=id(n) in chosen,
+                  prior=n.prior if with_prior and n.parent is not None else None)
              for n in result.root.iter_nodes()]
     rec.log_tree_nodes(search_step, nodes, state=obs, extra_times={"episode": episode_step})

@@ -178,6 +178,7 @@ class TreeNode:
         reward: immediate reward of the action into this node, or None.
         action: ``(start_rc, end_rc)`` push in pixels (row, col) that led here, or None.
         chosen: on the chosen path (highlighted).
+        prior: the search prior of that action (MORE's PPN value), or None (not drawn).
     """
 
     id: Any
@@ -188,9 +189,10 @@ class TreeNode:
     reward: float | None = None
     action: tuple[Sequence[float], Sequence[float]] | None = None
     chosen: bool = False
+    prior: float | None = None
 
 
-_NODE_FIELDS = ("id", "parent", "depth", "visits", "value", "reward", "action", "chosen")
+_NODE_FIELDS = ("id", "parent", "depth", "visits", "value", "reward", "action", "chosen", "prior")
 
 
 def _as_tree_node(node: Any) -> TreeNode:
@@ -282,6 +284,12 @@ def layout_tree(nodes: Iterable[Any], x_gap: float = 100.0, y_gap: float = 20.0)
 
 def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{float(value):.3g}"
+
+
+def _stats(node: TreeNode) -> str:
+    """``N= Q=``, plus ``P=`` (the prior) when the node carries one."""
+    text = f"N={int(node.visits or 0)} Q={_fmt(node.value)}"
+    return text if node.prior is None else f"{text} P={_fmt(node.prior)}"
 
 
 # --- recorders -----------------------------------------------------------------------------------------
@@ -614,7 +622,7 @@ class Recorder(_ClosesOnExit):
             for c, r in zip(chosen, is_root, strict=True)
         ]
         radii = 2.0 + 4.0 * np.sqrt(visits / max_visits)
-        labels = [f"{n.id} N={int(n.visits or 0)} Q={_fmt(n.value)}" for n in lay.nodes]
+        labels = [f"{n.id} {_stats(n)}" for n in lay.nodes]
         self.rec.log(
             f"{tree_path}/nodes",
             rr.Points2D(
@@ -648,9 +656,7 @@ class Recorder(_ClosesOnExit):
                     vectors=ends - starts,
                     colors=arrow_colors,
                     radii=[1.5 if chosen[i] else 0.8 for i in picked],
-                    labels=[
-                        f"N={int(lay.nodes[i].visits or 0)} Q={_fmt(lay.nodes[i].value)}" for i in picked
-                    ],
+                    labels=[_stats(lay.nodes[i]) for i in picked],
                     show_labels=show_labels,
                     draw_order=10.0,
                 ),

@@ -157,9 +157,15 @@ def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
               progress=False)
 
 
-def test_ppn_planner_runs_an_episode_through_the_evaluate_cli(data_dir, tmp_path):
-    model_dir = tmp_path / "model"
-    train(data_dir, model_dir, cfg(), progress=False)
+@pytest.fixture(scope="module")
+def model_dir(data_dir, tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("ppn") / "model"
+    train(data_dir, out, cfg(), progress=False)
+    return out
+
+
+@pytest.mark.parametrize("planner", ["ppn", "more"])
+def test_ppn_and_more_planners_run_an_episode_through_the_evaluate_cli(planner, model_dir, tmp_path):
     assert PPNPrior(model_dir, device="cpu").model.input_size == 64
     cases_dir = tmp_path / "cases"
     cases_dir.mkdir()
@@ -168,14 +174,19 @@ def test_ppn_planner_runs_an_episode_through_the_evaluate_cli(data_dir, tmp_path
     for case in training_suite(seed=9, n_cases=1, min_objects=5, max_objects=5):
         save(case, cases_dir / f"{case.name}.txt")
     out = tmp_path / "eval"
-    args = ["planner=ppn", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
+    budget = 0 if planner == "ppn" else 3
+    args = [f"planner={planner}", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
             f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "max_actions=4"]
+    if planner == "more":
+        args.append(f"planner.budget={budget}")
     r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=rerun_cli_env(),
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     episodes = pd.read_csv(out / "episodes.csv")
-    assert list(episodes["planner"]) == ["ppn"] and episodes.loc[0, "budget"] == 0
-    assert episodes.loc[0, "simulations"] == 0 and episodes.loc[0, "num_actions"] >= 1
+    assert list(episodes["planner"]) == [planner] and episodes.loc[0, "budget"] == budget
+    assert episodes.loc[0, "num_actions"] >= 1
+    searched = episodes.loc[0, "simulations"]
+    assert searched == 0 if planner == "ppn" else searched <= budget * 2 * episodes.loc[0, "decisions"]
     assert (out / "train-000-t0.rrd").is_file()
 
 

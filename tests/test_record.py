@@ -217,3 +217,23 @@ def test_geometry_helpers() -> None:
         layout_tree([{"id": 1}, {"id": 1}])
     cyc = layout_tree([{"id": "a", "parent": "b"}, {"id": "b", "parent": "a"}])
     assert np.isfinite(cyc.xy).all()
+
+
+def test_tree_labels_carry_the_prior_when_given(tmp_path: Path) -> None:
+    from rerun.chunk import RrdReader
+
+    path = tmp_path / "more.rrd"
+    nodes = [{"id": "r", "visits": 3}, {"id": "r.0", "parent": "r", "visits": 2, "value": 0.6, "prior": 0.75,
+                                        "action": ((70, 40), (70, 90))},
+             {"id": "r.1", "parent": "r", "visits": 1, "value": 0.1, "action": ((90, 40), (90, 90))}]
+    with Recorder(path) as rec:
+        rec.log_tree_nodes(0, nodes, state=_observation())
+    labels = {}
+    for chunk in RrdReader(path).stream():
+        entity = chunk.entity_path.lstrip("/")
+        if entity in ("search/tree/nodes", "search/state/actions"):
+            table = chunk.to_record_batch()
+            column = next(c for c in table.column_names if c.endswith(":labels"))
+            labels[entity] = table.column(column).to_pylist()[0]
+    assert labels["search/tree/nodes"] == ["r N=3 Q=-", "r.0 N=2 Q=0.6 P=0.75", "r.1 N=1 Q=0.1"]
+    assert labels["search/state/actions"] == ["N=2 Q=0.6 P=0.75", "N=1 Q=0.1"]
