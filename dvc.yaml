@@ -70,6 +70,9 @@ stages:
       - conf/cases/train_generated.yaml
     outs:
       - runs/push_data
+    metrics:
+      - runs/push_data.stats.json:
+          cache: false
   train_ppn_stage1:
     cmd: python -m pipelines.train_ppn data=runs/push_data out=runs/train_ppn/stage1
     deps:

@@ -21,6 +21,7 @@ workers: 2            # worker processes, one execution + one planning PyBullet 
 max_actions: 15
 grasp_threshold: 0.8
 out: runs/push_data
+stats: ${out}.stats.json   # this run's shards, transitions, seconds and transitions/min (DVC metrics)
 
 hydra:
   run:

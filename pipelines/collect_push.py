@@ -25,9 +25,9 @@ def main(cfg: DictConfig) -> None:
                           EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
     specs = shard_specs(instantiate(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
     settings = OmegaConf.to_container(cfg, resolve=True)
-    for key in ("out", "workers", "hydra", "cases", "switches", "trials"):  # how a shard is played, not which
+    for key in ("out", "stats", "workers", "hydra", "cases", "switches", "trials"):  # how a shard is played, not which
         settings.pop(key, None)
-    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings)
+    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings, stats=cfg.stats)
     run = out["run"]
     print(f"{out['shards']} shards, {out['decisions']} trees, {out['records']} transitions -> {cfg.out}; "
           f"this run: {run['shards']} shards, {run['records']} transitions in {run['seconds']:.0f} s "

@@ -58,7 +58,8 @@ def test_parallel_collection_writes_trees(parallel):
     assert r["label"].between(0, 1.2).all() and (r["visits"] >= 1).all()
     assert (r["depth"] == 0).any() and r["depth"].max() < 4  # parents above the depth limit only
     assert shard.meta["case"].endswith(f"-s{shard.meta['switch']}")
-    throughput = json.loads((parallel / "throughput.json").read_text())
+    assert not (parallel / "throughput.json").exists()  # timings stay out of the dataset
+    throughput = json.loads(parallel.with_name("parallel.stats.json").read_text())
     assert throughput["workers"] == 2 and throughput["records"] == m["records"]
 
 

@@ -137,13 +137,14 @@ def default_settings(collector: Collector) -> dict:
 
 
 def collect(folder: str | Path, specs: Sequence[ShardSpec], collector: Collector, seed: int, workers: int = 2,
-            settings: dict | None = None, progress: bool = True) -> dict:
+            settings: dict | None = None, progress: bool = True, stats: str | Path | None = None) -> dict:
     """Play every missing shard of ``specs`` into ``folder`` with ``workers`` processes (1: in this
     process) and write ``manifest.json``. ``settings`` (default: the collector's description) say how a
     shard is played; a folder collected under other settings or seed is refused, and so is a shard
     whose name now stands for another arrangement. Adding arrangements, switches or trials extends a
     folder. Returns the manifest plus ``run``: this call's shards, records, seconds and transitions
-    per minute (also written to ``throughput.json``)."""
+    per minute, also written to ``stats`` when given (kept out of the dataset folder, so the folder
+    depends only on what was collected)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     settings = settings or default_settings(collector)
@@ -199,5 +200,7 @@ def collect(folder: str | Path, specs: Sequence[ShardSpec], collector: Collector
     manifest = write_manifest(folder, settings, seed)
     run = {"shards": len(todo), "records": records, "seconds": round(seconds, 2), "workers": workers,
            "transitions_per_min": round(60 * records / seconds, 1) if seconds > 0 and todo else None}
-    (folder / "throughput.json").write_text(json.dumps(run, indent=2) + "\n")
+    if stats is not None:
+        Path(stats).parent.mkdir(parents=True, exist_ok=True)
+        Path(stats).write_text(json.dumps(run, indent=2) + "\n")
     return {**manifest, "run": run}
