@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import torch
@@ -31,6 +31,31 @@ def load_checkpoint(path: str | Path) -> dict:
         return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # torch raises many types for a truncated or foreign file
         raise CheckpointError(f"{path}: cannot load checkpoint ({type(e).__name__}: {e})") from None
+
+
+def resolve_device(device: str = "auto") -> torch.device:
+    """``auto``: CUDA when present, else the CPU; anything else as given."""
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    return torch.device(device)
+
+
+def load_trained(model_dir: str | Path, build: Callable[..., nn.Module]) -> nn.Module:
+    """A trained network from a training output folder: ``model.json`` (``{"model": name, "kwargs":
+    {...}}``, built with ``build(name, **kwargs)``) and ``model.pt`` (weights, ``weights_only``).
+    ``CheckpointError`` naming the file when one is missing, unreadable or of another architecture."""
+    folder = Path(model_dir)
+    spec_path, weights = folder / "model.json", folder / "model.pt"
+    try:
+        spec = json.loads(spec_path.read_text())
+    except (OSError, json.JSONDecodeError) as e:
+        raise CheckpointError(f"{spec_path}: cannot read the model description ({e})") from None
+    model = build(spec["model"], **spec.get("kwargs", {}))
+    try:
+        model.load_state_dict(load_checkpoint(weights))
+    except RuntimeError as e:
+        raise CheckpointError(f"{weights}: does not fit {spec['model']} ({e})") from None
+    return model
 
 
 def make_optimizer(name: str, params: Iterable[nn.Parameter], lr: float, weight_decay: float,

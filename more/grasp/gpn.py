@@ -4,26 +4,16 @@ reference-facts §7 (one object between the fingers, free finger footprints)."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 import torch
 
-from more.checkpoint import CheckpointError, load_checkpoint
+from more.checkpoint import load_trained, resolve_device
 from more.grasp.analytic import AnalyticGrasp, AnalyticGraspConfig
 from more.grasp.base import GraspEstimate
 from more.nets import build_gpn, gpn_input
 from more.sim.observation import Observation
 
 POST_CHECKS = ("none", "reference", "stable")
-
-
-def resolve_device(device: str = "auto") -> torch.device:
-    """``auto``: CUDA when present, else the CPU."""
-    if device == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(device)
 
 
 class GPNGrasp:
@@ -39,18 +29,8 @@ class GPNGrasp:
 
     def __init__(self, model_dir: str, post_checks: str | bool = "stable", device: str = "auto",
                  analytic: AnalyticGraspConfig | None = None) -> None:
-        folder = Path(model_dir)
-        spec_path, weights = folder / "model.json", folder / "model.pt"
-        try:
-            spec = json.loads(spec_path.read_text())
-        except (OSError, json.JSONDecodeError) as e:
-            raise CheckpointError(f"{spec_path}: cannot read the model description ({e})") from None
         self.device = resolve_device(device)
-        self.model = build_gpn(spec["model"], **spec.get("kwargs", {}))
-        try:
-            self.model.load_state_dict(load_checkpoint(weights))
-        except RuntimeError as e:
-            raise CheckpointError(f"{weights}: does not fit {spec['model']} ({e})") from None
+        self.model = load_trained(model_dir, build_gpn)
         self._ready(post_checks, analytic)
 
     @classmethod

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from more.sim.observation import Observation
+
 IMAGE = 224
 """Side of the heightmap images (``Workspace.shape``)."""
 PADDED = 320
@@ -73,6 +75,11 @@ def rotation(degrees: float, size: int = PADDED) -> np.ndarray:
     m = cv2.getRotationMatrix2D((CENTRE, CENTRE), degrees, size / PADDED)
     m[:, 2] += (size - PADDED) / 2  # the centre stays the centre of a smaller frame
     return m
+
+
+def state_images(obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+    """``(target, objects)``: the two ``[224, 224]`` uint8 images of a state (module docstring)."""
+    return np.where(obs.target_mask, 255, 0).astype(np.uint8), obs.relabelled_mask()
 
 
 def pad(image: np.ndarray) -> np.ndarray:

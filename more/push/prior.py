@@ -7,7 +7,6 @@ output over the 7x7 window at its rotated start pixel, clipped to [0, 1.2].
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -16,25 +15,14 @@ import torch
 from torch import nn
 
 from more.actions import Push
+from more.checkpoint import load_trained, resolve_device
 from more.nets.ppn import build_ppn
-from more.push.labels import VALUE_MAX, PushGeometry, ppn_input, read_values
+from more.push.labels import VALUE_MAX, PushGeometry, ppn_input, read_values, state_images
 from more.sim.observation import Observation
-
-
-def resolve_device(device: str) -> torch.device:
-    """``auto`` -> CUDA when present, else CPU; anything else as given."""
-    if device == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(device)
 
 
 def geometry(push: Push) -> PushGeometry:
     return PushGeometry(push.start[0], push.start[1], push.end[0], push.end[1])
-
-
-def state_images(obs: Observation) -> tuple[np.ndarray, np.ndarray]:
-    """``(target, objects)`` uint8 images of a state, as the dataset stores them."""
-    return np.where(obs.target_mask, 255, 0).astype(np.uint8), obs.relabelled_mask()
 
 
 @torch.inference_mode()
@@ -59,15 +47,9 @@ def score_pushes(model: nn.Module, target: np.ndarray, objects: np.ndarray, push
 
 
 def load_model(model_dir: str | Path, device: str = "auto") -> nn.Module:
-    """A trained PPN from ``model.json`` (architecture) and ``model.pt`` (weights, ``weights_only``)."""
-    folder = Path(model_dir)
-    spec_path, weights = folder / "model.json", folder / "model.pt"
-    for p in (spec_path, weights):
-        if not p.is_file():
-            raise FileNotFoundError(f"{p} not found: train a PPN first (python -m pipelines.train_ppn)")
-    spec = json.loads(spec_path.read_text())
-    model = build_ppn(spec["model"], **spec.get("kwargs", {}))
-    model.load_state_dict(torch.load(weights, map_location="cpu", weights_only=True))
+    """A trained PPN from a ``train_ppn`` output folder (``more.checkpoint.load_trained``), in eval
+    mode on ``device`` (channels_last on the CPU)."""
+    model = load_trained(model_dir, build_ppn)
     dev = resolve_device(device)
     model = model.to(dev).eval()
     if dev.type == "cpu":

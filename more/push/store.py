@@ -9,7 +9,7 @@ case with that target, every search tree of it dumped. A shard is a folder
   lie off the image), ``label`` (the best return seen from the child, [0, 1.2]), ``visits`` (the
   child's N), ``reward`` (the child's own reward);
 * ``images.npz`` (compressed): ``target`` and ``objects``, ``[n, 224, 224]`` uint8 state images
-  (``more.push.prior.state_images``), indexed by ``parent`` / ``child``;
+  (``more.push.labels.state_images``), indexed by ``parent`` / ``child``;
 * ``meta.json``: the shard's identity, seed, counts and episode outcome.
 
 It is written under a temporary name and renamed, so a killed collection leaves whole shards only.
@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from more.push.labels import state_images
 from more.search.types import Node
 from more.sim.observation import Observation
 
@@ -61,8 +62,9 @@ class ShardWriter:
         key = id(node)
         if key not in seen:
             seen[key] = len(self.objects)
-            self.targets.append(np.where(obs.target_mask, 255, 0).astype(np.uint8))
-            self.objects.append(obs.relabelled_mask())
+            target, objects = state_images(obs)
+            self.targets.append(target)
+            self.objects.append(objects)
         return seen[key]
 
     def add_tree(self, root: Node) -> int:
