@@ -1,8 +1,16 @@
-# The pipeline. Each stage is a thin Hydra entry point in pipelines/; parameters come from conf/
-# (overrides on the stage command line). Analytics are off (.dvc/config, DVC_NO_ANALYTICS).
+# The pipeline: collect_grasp -> train_gpn -> gpn_eval; collect_push -> train_ppn_stage1 -> stage2
+# -> evaluate_{mcts,more,ppn} (planner x budget x suite) -> ablate_* -> ablate -> report; demo.
+# Parameters: params.yaml, which is conf/pipeline.yaml composed by Hydra (profile included):
+# `dvc exp run -S profile=tiny` recomposes it, `python -m pipelines.params profile=tiny` too.
+# Each stage is a thin Hydra entry point in pipelines/ and gets its values as overrides.
+# Analytics are off (.dvc/config, DVC_NO_ANALYTICS). Evaluations run one trial at a time and record
+# nothing (record=none), so their times are not shared with another process or a recorder.
 stages:
   collect_grasp:
-    cmd: python -m pipelines.collect_grasp out=runs/grasp_data
+    cmd: python -m pipelines.collect_grasp out=runs/grasp_data scenes=${collect_grasp.scenes} seed=${seed}
+    params:
+      - collect_grasp
+      - seed
     deps:
       - more/sim
       - more/grasp/data.py
@@ -13,11 +21,14 @@ stages:
     outs:
       - runs/grasp_data
   train_gpn:
-    cmd: python -m pipelines.train_gpn data=runs/grasp_data out=runs/train_gpn
+    cmd: python -m pipelines.train_gpn data=runs/grasp_data out=runs/train_gpn train.epochs=${train_gpn.epochs}
+    params:
+      - train_gpn
     deps:
       - runs/grasp_data
       - more/nets/backbone.py
       - more/nets/gpn.py
+      - more/checkpoint.py
       - more/grasp/train.py
       - pipelines/train_gpn.py
       - conf/train_gpn.yaml
@@ -47,11 +58,20 @@ stages:
           cache: false
       - runs/gpn_eval/summary.csv:
           cache: false
+
   collect_push:
-    cmd: python -m pipelines.collect_push out=runs/push_data
+    cmd: >-
+      python -m pipelines.collect_push out=runs/push_data cases.n_cases=${collect_push.arrangements}
+      'switches=${collect_push.switches}' trials=${collect_push.trials} planner.budget=${collect_push.budget}
+      workers=${collect_push.workers} seed=${seed}
+    params:
+      - collect_push
+      - seed
     deps:
       - more/sim
       - more/search
+      - more/grasp/base.py
+      - more/grasp/analytic.py
       - more/actions.py
       - more/cases.py
       - more/scenes.py
@@ -59,7 +79,6 @@ stages:
       - more/planner.py
       - more/episode.py
       - more/evaluation.py
-      - more/grasp/analytic.py
       - more/push/collect.py
       - more/push/store.py
       - pipelines/collect_push.py
@@ -74,17 +93,24 @@ stages:
       - runs/push_data.stats.json:
           cache: false
   train_ppn_stage1:
-    cmd: python -m pipelines.train_ppn data=runs/push_data out=runs/train_ppn/stage1
-    deps:
+    cmd: >-
+      python -m pipelines.train_ppn data=runs/push_data out=runs/train_ppn/stage1 model=${train_ppn.model}
+      train.epochs=${train_ppn.stage1_epochs}
+    params:
+      - train_ppn
+    deps: &train_ppn_deps
       - runs/push_data
       - more/nets
+      - more/checkpoint.py
       - more/push/labels.py
       - more/push/prior.py
+      - more/push/store.py
       - more/push/train.py
       - pipelines/train_ppn.py
       - conf/train_ppn.yaml
-      - conf/model/ppn_fast.yaml
+      - conf/model
       - conf/train/ppn_stage1.yaml
+      - conf/train/ppn_stage2.yaml
     outs:
       - runs/train_ppn/stage1/model.pt
       - runs/train_ppn/stage1/model.json:
@@ -97,18 +123,23 @@ stages:
       - runs/train_ppn/stage1/metrics.csv:
           cache: false
   train_ppn_stage2:
-    cmd: python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/train_ppn/stage2
-      train.init=runs/train_ppn/stage1/model.pt
+    cmd: >-
+      python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/train_ppn/stage2
+      model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.init=runs/train_ppn/stage1/model.pt
+    params:
+      - train_ppn
     deps:
-      - runs/push_data
       - runs/train_ppn/stage1/model.pt
+      - runs/push_data
       - more/nets
+      - more/checkpoint.py
       - more/push/labels.py
       - more/push/prior.py
+      - more/push/store.py
       - more/push/train.py
       - pipelines/train_ppn.py
       - conf/train_ppn.yaml
-      - conf/model/ppn_fast.yaml
+      - conf/model
       - conf/train/ppn_stage1.yaml
       - conf/train/ppn_stage2.yaml
     outs:
@@ -122,19 +153,253 @@ stages:
     plots:
       - runs/train_ppn/stage2/metrics.csv:
           cache: false
-  demo:
-    cmd: python -m pipelines.demo out=runs/demo
+
+  evaluate_mcts:
+    matrix:
+      suite: ${evaluate.suites}
+      budget: ${evaluate.budgets}
+    cmd: >-
+      python -m pipelines.evaluate planner=mcts planner.budget=${item.budget} cases=${item.suite}
+      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
+      out=runs/evaluate/${item.suite}/mcts-${item.budget}
+    params:
+      - evaluate.trials
+      - evaluate.limit
+      - seed
     deps:
-      - more
-      - pipelines/demo.py
-      - conf/demo.yaml
+      - conf/planner/mcts.yaml
+      - more/sim
+      - more/search
+      - more/grasp/base.py
+      - more/grasp/analytic.py
+      - more/actions.py
+      - more/cases.py
+      - more/scenes.py
+      - more/planning.py
+      - more/planner.py
+      - more/episode.py
+      - more/evaluation.py
+      - more/metrics.py
+      - pipelines/evaluate.py
+      - conf/evaluate.yaml
       - conf/sim
       - conf/grasp
-      - conf/planner
+      - conf/cases
     outs:
-      - runs/demo/episode-000.rrd
-      - runs/demo/result.json:
+      - runs/evaluate/${item.suite}/mcts-${item.budget}/episodes.csv:
           cache: false
+      - runs/evaluate/${item.suite}/mcts-${item.budget}/summary.csv:
+          cache: false
+    metrics:
+      - runs/evaluate/${item.suite}/mcts-${item.budget}/summary.json:
+          cache: false
+  evaluate_more:
+    matrix:
+      suite: ${evaluate.suites}
+      budget: ${evaluate.budgets}
+    cmd: >-
+      python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${item.suite}
+      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
+      out=runs/evaluate/${item.suite}/more-${item.budget}
+    params:
+      - evaluate.trials
+      - evaluate.limit
+      - seed
+    deps: &guided_deps
+      - runs/train_ppn/stage2/model.pt
+      - conf/planner/more.yaml
+      - conf/planner/ppn.yaml
+      - more/nets
+      - more/checkpoint.py
+      - more/push/labels.py
+      - more/push/prior.py
+      - more/sim
+      - more/search
+      - more/grasp/base.py
+      - more/grasp/analytic.py
+      - more/actions.py
+      - more/cases.py
+      - more/scenes.py
+      - more/planning.py
+      - more/planner.py
+      - more/episode.py
+      - more/evaluation.py
+      - more/metrics.py
+      - pipelines/evaluate.py
+      - conf/evaluate.yaml
+      - conf/sim
+      - conf/grasp
+      - conf/cases
+    outs:
+      - runs/evaluate/${item.suite}/more-${item.budget}/episodes.csv:
+          cache: false
+      - runs/evaluate/${item.suite}/more-${item.budget}/summary.csv:
+          cache: false
+    metrics:
+      - runs/evaluate/${item.suite}/more-${item.budget}/summary.json:
+          cache: false
+  evaluate_ppn:
+    foreach: ${evaluate.suites}
+    do:
+      cmd: >-
+        python -m pipelines.evaluate planner=ppn cases=${item} trials=${evaluate.trials}
+        limit=${evaluate.limit} seed=${seed} record=none out=runs/evaluate/${item}/ppn-0
+      params:
+        - evaluate.trials
+        - evaluate.limit
+        - seed
+      deps: *guided_deps
+      outs:
+        - runs/evaluate/${item}/ppn-0/episodes.csv:
+            cache: false
+        - runs/evaluate/${item}/ppn-0/summary.csv:
+            cache: false
+      metrics:
+        - runs/evaluate/${item}/ppn-0/summary.json:
+            cache: false
+
+  ablate_train:
+    foreach: ${ablate.fractions}
+    do:
+      cmd:
+        - >-
+          python -m pipelines.train_ppn data=runs/push_data out=runs/ablate/data-${item}/stage1
+          model=${train_ppn.model} train.epochs=${train_ppn.stage1_epochs} train.data_ratio=${item}
+        - >-
+          python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/ablate/data-${item}/stage2
+          model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.data_ratio=${item}
+          train.init=runs/ablate/data-${item}/stage1/model.pt
+      params:
+        - train_ppn
+      deps: *train_ppn_deps
+      outs:
+        - runs/ablate/data-${item}/stage1
+        - runs/ablate/data-${item}/stage2
+  ablate_more:
+    matrix:
+      fraction: ${ablate.fractions}
+      budget: ${ablate.budgets}
+    cmd: >-
+      python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${ablate.suite}
+      planner.prior.model_dir=runs/ablate/data-${item.fraction}/stage2 trials=${ablate.trials}
+      limit=${evaluate.limit} seed=${seed} record=none out=runs/ablate/data-${item.fraction}/more-${item.budget}
+    params:
+      - ablate.suite
+      - ablate.trials
+      - evaluate.limit
+      - seed
+    deps:
+      - runs/ablate/data-${item.fraction}/stage2
+      - conf/planner/more.yaml
+      - more/nets
+      - more/checkpoint.py
+      - more/push/labels.py
+      - more/push/prior.py
+      - more/sim
+      - more/search
+      - more/grasp/base.py
+      - more/grasp/analytic.py
+      - more/actions.py
+      - more/cases.py
+      - more/scenes.py
+      - more/planning.py
+      - more/planner.py
+      - more/episode.py
+      - more/evaluation.py
+      - more/metrics.py
+      - pipelines/evaluate.py
+      - conf/evaluate.yaml
+      - conf/sim
+      - conf/grasp
+      - conf/cases
+    outs:
+      - runs/ablate/data-${item.fraction}/more-${item.budget}/episodes.csv:
+          cache: false
+      - runs/ablate/data-${item.fraction}/more-${item.budget}/summary.csv:
+          cache: false
+  ablate_depth:
+    matrix:
+      depth: ${ablate.depths}
+      budget: ${ablate.budgets}
+    cmd: >-
+      python -m pipelines.evaluate planner=more planner.budget=${item.budget} planner.search.max_depth=${item.depth}
+      cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
+      out=runs/ablate/depth-${item.depth}/more-${item.budget}
+    params:
+      - ablate.suite
+      - ablate.trials
+      - evaluate.limit
+      - seed
+    deps: *guided_deps
+    outs:
+      - runs/ablate/depth-${item.depth}/more-${item.budget}/episodes.csv:
+          cache: false
+      - runs/ablate/depth-${item.depth}/more-${item.budget}/summary.csv:
+          cache: false
+  ablate:
+    cmd: >-
+      python -m pipelines.ablate evaluate=runs/evaluate/${ablate.suite} ablate=runs/ablate
+      ppn=runs/train_ppn/stage2 out=runs/ablation.csv
+    params:
+      - ablate.suite
+    deps:
+      - runs/evaluate
+      - runs/ablate
+      - runs/train_ppn/stage2/metrics.json
+      - more/results.py
+      - pipelines/ablate.py
+    plots:
+      - runs/ablation.csv:
+          cache: false
+
+  report:
+    cmd: python -m reports.build out=reports/out
+    params:
+      - profile_name
+      - evaluate
+      - ablate
+    deps:
+      - runs/evaluate
+      - runs/ablation.csv
+      - runs/cases
+      - runs/train_ppn/stage2/model.pt
+      - runs/demo
+      - runs/push_data
+      - more
+      - reports/build.py
+      - reports/tables.py
+      - reports/paper.py
+      - reports/plotting.py
+      - reports/fig_per_case.py
+      - reports/fig_ablation.py
+      - reports/fig_ppn_io.py
+      - reports/fig_tree.py
+      - reports/fig_ppn_labels.py
+      - conf/report.yaml
+      - conf/planner/more.yaml
+    outs:
+      - reports/out:
+          cache: false
+
+  demo:
+    foreach: [mcts, more]
+    do:
+      cmd: python -m pipelines.demo planner=${item} planner.budget=${demo.budget} seed=${seed} out=runs/demo/${item}
+      params:
+        - demo
+        - seed
+      deps:
+        - runs/train_ppn/stage2/model.pt
+        - more
+        - pipelines/demo.py
+        - conf/demo.yaml
+        - conf/sim
+        - conf/grasp
+        - conf/planner
+      outs:
+        - runs/demo/${item}/episode-000.rrd
+        - runs/demo/${item}/result.json:
+            cache: false
 
 plots:
   - runs/train_gpn/metrics.csv:
@@ -146,3 +411,6 @@ plots:
   - runs/train_ppn/stage2/metrics.csv:
       x: epoch
       y: [train_loss, val_loss, val_top1, val_top3, random_top3]
+  - runs/ablation.csv:
+      x: budget
+      y: [actions_per_case, time_s]

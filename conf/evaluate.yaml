@@ -4,10 +4,11 @@ defaults:
   - grasp@grasp.execution: analytic   # execute a grasp when its score > grasp_threshold
   - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
-  - cases: generated
+  - cases: hard
   - _self_
 
 trials: 5
+limit: 0              # evaluate only the suite's first N cases (0: all)
 seed: 0
 max_actions: 15       # action cap per trial (the reference has none)
 grasp_threshold: 0.8  # execute a grasp above this score

@@ -26,7 +26,7 @@ from more.sim.world import World
 
 REPS = 60
 SUITE_DIR = Path("runs/cases/generated-s0-a22-e0")
-"""The generated adversarial suite of ``cases=generated`` (default seed), shared with evaluations."""
+"""The generated adversarial suite of ``cases=hard`` (default seed), shared with evaluations."""
 
 
 def scenes() -> list[Case]:

@@ -45,8 +45,9 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
              seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
              planning_grasp: GraspEvaluator | None = None) -> pd.DataFrame:
     """Every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
-    and the recordings into ``out``. Finished trials are appended to ``episodes.jsonl`` as they end,
-    so a killed run resumes where it stopped (same planner, budget and seeds)."""
+    (and its row as ``summary.json``, DVC metrics) and the recordings into ``out``. Finished trials
+    are appended to ``episodes.jsonl`` as they end, so a killed run resumes where it stopped (same
+    planner, budget and seeds)."""
     episode = episode or EpisodeConfig()
     out.mkdir(parents=True, exist_ok=True)
     log = out / "episodes.jsonl"
@@ -73,7 +74,9 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
     extra = [c for c in table.columns if c not in EPISODE_COLUMNS]
     table = table[EPISODE_COLUMNS + extra].sort_values(["case", "trial"]).reset_index(drop=True)
     _write_csv(table, out / "episodes.csv")
-    _write_csv(summarise(table), out / "summary.csv")
+    summary = summarise(table)
+    _write_csv(summary, out / "summary.csv")
+    _write_json(summary.iloc[0].to_dict(), out / "summary.json")
     return table
 
 
@@ -88,6 +91,15 @@ def _finished(log: Path, planner: Planner) -> dict[tuple[str, int, int], dict]:
             if row.get("planner") == planner.name and row.get("budget") == planner.budget:
                 done[(row["case"], int(row["trial"]), int(row["seed"]))] = row
     return done
+
+
+def _write_json(row: dict, path: Path) -> None:
+    """The summary as DVC metrics; NaN (no case solved) becomes null."""
+    clean = {k: (None if isinstance(v, float) and v != v else v.item() if hasattr(v, "item") else v)
+             for k, v in row.items()}
+    tmp = path.with_suffix(".json.tmp")
+    tmp.write_text(json.dumps(clean, indent=2) + "\n")
+    tmp.replace(path)
 
 
 def _write_csv(table: pd.DataFrame, path: Path) -> None:

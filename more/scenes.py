@@ -3,12 +3,15 @@ the physics check that makes a generated arrangement adversarial (its target nee
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from hydra.utils import instantiate
 
 from more.cases import Case, generate_adversarial, generate_suite, load_dir, save
 from more.grasp.analytic import AnalyticGrasp
@@ -80,10 +83,11 @@ def paper_suite(folder: str = "simple") -> list[Case]:
 
 
 def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list[Case]:
-    """The generated benchmark suites (``cases=generated``): ``adversarial`` cases filtered by
-    ``adversarial_filter`` with the analytic evaluator (fixed, so the suite does not change with the
-    grasp evaluator under test), then ``easy`` ones. Written to ``folder`` as case files with a
-    manifest; a folder already holding this suite is read instead of regenerating it."""
+    """The generated benchmark suites (``cases=hard`` and ``cases=simple`` through ``suite``):
+    ``adversarial`` cases filtered by ``adversarial_filter`` with the analytic evaluator (fixed, so
+    the suite does not change with the grasp evaluator under test), then ``easy`` ones. Written to
+    ``folder`` as case files with a manifest; a folder already holding this suite is read instead of
+    regenerating it."""
     out = Path(folder)
     manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
     mpath = out / "manifest.json"
@@ -104,11 +108,29 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list
     return cases
 
 
+def suite(kind: str, n: int, seed: int, folder: str) -> list[Case]:
+    """``n`` generated cases of one kind (``cases=hard``: ``adversarial``, ``cases=simple``: ``easy``),
+    cached in ``folder`` like ``generated_cases``; case i is the same whatever ``n``."""
+    if kind not in ("adversarial", "easy"):
+        raise ValueError(f"suite kind must be 'adversarial' or 'easy', got {kind!r}")
+    return generated_cases(seed, n if kind == "adversarial" else 0, n if kind == "easy" else 0, folder)
+
+
+def build_cases(cfg: Any, limit: int = 0) -> list[Case]:
+    """Instantiate a ``conf/cases`` config and keep its first ``limit`` cases (0: all). A generated
+    suite with a size ``n`` generates only those (its case i never depends on ``n``)."""
+    cfg = copy.deepcopy(cfg)
+    if limit and "n" in cfg:
+        cfg.n = min(int(cfg.n), int(limit))
+    cases = instantiate(cfg)
+    return cases[:limit] if limit else cases
+
+
 def training_suite(seed: int = 1, n_cases: int = 12, min_objects: int = 5, max_objects: int = 11) -> list[Case]:
     """Seeded training arrangements ``train-000``...: tight clutter (``generate_adversarial``) with
     ``min_objects``..``max_objects`` blocks, unfiltered (a switched target is often graspable at once,
     which the episode then simply grasps). Arrangement i depends only on (seed, i); keep ``seed`` apart
-    from the evaluation suites' (``cases=generated`` uses 0)."""
+    from the evaluation suites (``cases=hard`` uses 0)."""
     out = []
     for i in range(n_cases):
         rng = np.random.default_rng([seed, 7919, i])

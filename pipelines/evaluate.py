@@ -1,7 +1,8 @@
 """Evaluate a planner on a case suite (DESIGN §4 contract).
 
     python -m pipelines.evaluate planner=mcts planner.budget=10 cases=dir cases.path=<folder> \
-        trials=5 seed=0 out=<dir> [record=first|all|none]
+        trials=5 seed=0 out=<dir> [record=first|all|none] [limit=N]
+    python -m pipelines.evaluate planner=more cases=simple      # cases=hard (default) | simple | dir
     python -m pipelines.evaluate -m planner.budget=10,20,50      # one output folder per budget
 """
 
@@ -16,13 +17,14 @@ from omegaconf import DictConfig
 from more.episode import EpisodeConfig
 from more.evaluation import evaluate, record_mode
 from more.grasp import build_evaluators
+from more.scenes import build_cases
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    cases = instantiate(cfg.cases)
+    cases = build_cases(cfg.cases, int(cfg.limit))
     grasp, planning_grasp = build_evaluators(cfg.grasp)
     episodes = evaluate(cases, instantiate(cfg.planner), instantiate(cfg.sim), grasp,
                         trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out), record=record_mode(cfg.record),

@@ -1,81 +1,116 @@
-"""The demo entry point end to end: Hydra composition, a recorded episode, determinism, and a real
-``dvc repro`` of the pipeline in a temporary copy of the project."""
+"""The DVC pipeline: params.yaml is conf/pipeline.yaml composed (what `dvc exp run` would write),
+every stage command composes with its entry point's Hydra config, the profiles scale as documented,
+and the tiny profile runs the whole pipeline (`dvc exp run -S profile=tiny`) in a temporary copy,
+producing the report and every figure, with `dvc status` clean right after."""
 
 from __future__ import annotations
 
-import json
 import os
+import shlex
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+import yaml
 from hydra import compose, initialize_config_dir
-from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
-from more.record import rerun_cli_env, rerun_executable
-from more.sim.config import SimConfig
+from pipelines.params import compose_params
 
 ROOT = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
+CONFIG_OF = {"pipelines.ablate": "ablate", "reports.build": "report"}
+FIGURES = ("fig_actions_per_case.png", "fig_time_per_case.png", "fig_ablation.png", "fig_ppn_io.png",
+           "fig_tree.png", "fig_ppn_labels.png")
 
 
-def env() -> dict[str, str]:
-    e = rerun_cli_env()
-    e.update(DVC_NO_ANALYTICS="1", PATH=f"{BIN}{os.pathsep}{e.get('PATH', '')}")
-    return e
+def profile(name: str) -> dict:
+    return yaml.safe_load(compose_params([f"profile={name}"]))
 
 
-def test_config_composes_into_the_library_objects():
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("demo", overrides=["sim.push_speed=0.15", "max_actions=2", "planner.budget=4"])
-    sim = instantiate(cfg.sim)
-    assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
-    assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
-    assert instantiate(cfg.grasp.execution).config.centre_radius == 2.0
-    assert cfg.grasp.planning == cfg.grasp.execution
-    assert instantiate(cfg.planner).search.budget == 4
+def test_params_yaml_is_the_default_composition():
+    assert (ROOT / "params.yaml").read_text() == compose_params(), "run `python -m pipelines.params`"
 
 
-def run_demo(out: Path, *overrides: str) -> dict:
-    subprocess.run([sys.executable, "-m", "pipelines.demo", f"out={out}", *overrides], cwd=ROOT, env=env(),
-                   check=True, capture_output=True, text=True)
-    return json.loads((out / "result.json").read_text())
+def test_profiles_scale_as_documented():
+    tiny, default, full, paper = (profile(n) for n in ("tiny", "default", "full", "paper"))
+    assert [p["profile_name"] for p in (tiny, default, full, paper)] == ["tiny", "default", "full", "paper"]
+    assert tiny["collect_push"]["arrangements"] < default["collect_push"]["arrangements"] < 63
+    assert tiny["evaluate"]["limit"] > 0 and default["evaluate"]["limit"] == 0
+    assert full["evaluate"]["trials"] == 5 and full["collect_push"] == default["collect_push"]
+    assert paper["collect_push"]["arrangements"] == 63 and paper["collect_push"]["trials"] == 5
+    assert (paper["train_ppn"]["stage1_epochs"], paper["train_ppn"]["stage2_epochs"]) == (50, 20)
+    assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
 
 
-def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
-    a = run_demo(tmp_path / "a", "seed=3", "planner.budget=3")
-    b = run_demo(tmp_path / "b", "seed=3", "planner.budget=3")
-    assert a["num_actions"] >= 1 and a["num_pushes"] + a["grasp_attempts"] == a["num_actions"]
-    timing = {"plan_s", "exec_s", "total_s"}
-    assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
-    assert (tmp_path / "a" / f"{a['case']}.txt").read_text() == (tmp_path / "b" / f"{b['case']}.txt").read_text()
-    rrd = tmp_path / "a" / "episode-000.rrd"
-    verify = subprocess.run([str(rerun_executable()), "rrd", "verify", str(rrd)], env=env(), capture_output=True)
-    assert verify.returncode == 0, verify.stderr
+def _stage_commands() -> dict[str, list[str]]:
+    from dvc.repo import Repo  # noqa: PLC0415
+
+    with Repo(str(ROOT)) as repo:
+        return {s.addressing: s.cmd if isinstance(s.cmd, list) else [s.cmd] for s in repo.index.stages}
 
 
-def test_demo_with_recording_off_writes_no_rrd(tmp_path):
-    run_demo(tmp_path, "record=false", "max_actions=1", "planner.budget=2")
-    assert not list(tmp_path.glob("*.rrd"))
+def test_every_stage_command_composes_with_its_config():
+    commands = _stage_commands()
+    expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
+                "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
+                "ablate_train@0.25", "ablate_more@0.5-20", "ablate_depth@3-50", "demo@more"}
+    assert expected <= set(commands)
+    composed = 0
+    for name, cmds in commands.items():
+        for cmd in cmds:
+            argv = shlex.split(cmd)
+            if argv[:2] != ["python", "-m"] or not argv[2].startswith(("pipelines.", "reports.")):
+                continue
+            config = CONFIG_OF.get(argv[2], argv[2].split(".")[1])
+            with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+                cfg = compose(config, overrides=argv[3:])
+            OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
+            composed += 1
+            if name.startswith("evaluate_more@hard-20"):
+                assert cfg.planner.name == "more" and cfg.planner.budget == 20 and cfg.out.endswith("hard/more-20")
+    assert composed >= len(expected)
 
 
-def test_dvc_repro_in_a_fresh_copy(tmp_path):
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
-                           capture_output=True, text=True).stdout.split()
-    work = tmp_path / "clone"
-    for f in files:
-        if (ROOT / f).is_file():
-            (work / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / f, work / f)
-    git = ["git", "-c", "user.email=ci@example.invalid", "-c", "user.name=ci"]
-    subprocess.run([*git, "init", "-q"], cwd=work, check=True)
-    subprocess.run([*git, "add", "-A"], cwd=work, check=True)
-    subprocess.run([*git, "commit", "-qm", "copy"], cwd=work, check=True)
-    dvc = [str(BIN / "dvc")]
-    r = subprocess.run([*dvc, "repro", "demo"], cwd=work, env=env(), capture_output=True, text=True)
-    assert r.returncode == 0, r.stdout + r.stderr
-    result = json.loads((work / "runs" / "demo" / "result.json").read_text())
-    assert result["num_actions"] >= 1 and result["planner"] == "mcts"
-    status = subprocess.run([*dvc, "status", "demo"], cwd=work, env=env(), capture_output=True, text=True, check=True)
-    assert "up to date" in status.stdout.lower() or status.stdout.strip() == ""
+def _copy_project(dest: Path) -> None:
+    """The working tree as a fresh clone would have it (tracked + untracked, not ignored)."""
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split("\0")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+    git = ["git", "-c", "user.email=ci@example.com", "-c", "user.name=ci"]
+    for args in (["init", "-q"], ["add", "-A"], ["commit", "-qm", "copy"]):
+        subprocess.run(git + args, cwd=dest, check=True, capture_output=True)
+
+
+def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
+    if shutil.which("git") is None:
+        pytest.skip("git is needed for a DVC project")
+    project = tmp_path / "project"
+    _copy_project(project)
+    env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1",
+               PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+
+    def dvc(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run([str(Path(sys.executable).parent / "dvc"), *args], cwd=project, env=env,
+                              capture_output=True, text=True)
+
+    r = dvc("exp", "run", "-S", "profile=tiny")
+    assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
+    assert yaml.safe_load((project / "params.yaml").read_text())["profile_name"] == "tiny"
+    out = project / "reports" / "out"
+    report = (out / "REPORT.md").read_text()
+    for name in FIGURES:
+        assert (out / name).stat().st_size > 1000, name
+        assert f"]({name})" in report, name
+    assert "Profile **tiny**" in report and "| ours | MORE-6 |" in report and "| paper | MCTS-50 | 2.69" in report
+    status = dvc("status")
+    assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
+    metrics = dvc("metrics", "show")
+    assert metrics.returncode == 0 and "runs/evaluate/hard/more-6/summary.json" in metrics.stdout
+    plots = dvc("plots", "show", "-o", str(tmp_path / "plots"))
+    assert plots.returncode == 0 and (tmp_path / "plots" / "index.html").is_file(), plots.stderr

@@ -39,3 +39,41 @@ def test_fast_ppn_reads_a_smaller_input_and_starts_near_zero():
     x = torch.rand(2, 2, 160, 160)
     with torch.no_grad():
         torch.testing.assert_close(cl(x), m(x), rtol=1e-4, atol=1e-5)
+
+
+def test_coarse_read_out_equals_the_upsampled_maps():
+    """Inference reads each push's 7x7 window straight from the coarse map; the values must be those
+    of the full 320 x 320 upsampled output, windows at the frame's borders included."""
+    import numpy as np  # noqa: PLC0415
+
+    from more.push.labels import PushGeometry, read_values  # noqa: PLC0415
+    from more.push.prior import score_pushes, window_values  # noqa: PLC0415
+
+    torch.manual_seed(0)
+    m = build_ppn("ppn_fast").eval()
+    rng = np.random.default_rng(0)
+    pushes = [PushGeometry(int(r), int(c), int(r) + int(dr), int(c) + int(dc)) for r, c, dr, dc in
+              zip(rng.integers(0, 224, 12), rng.integers(0, 224, 12), rng.integers(-50, 51, 12),
+                  rng.integers(-50, 51, 12), strict=True) if (dr, dc) != (0, 0)]
+    pushes += [PushGeometry(0, 0, 0, 50), PushGeometry(223, 223, 223, 173)]  # corners: clipped windows
+    coarse = torch.randn(len(pushes), 1, 40, 40)
+    full = torch.nn.functional.interpolate(coarse, size=(320, 320), mode="bilinear", align_corners=False)
+    np.testing.assert_allclose(window_values(coarse[:, 0].numpy(), pushes), read_values(full[:, 0].numpy(), pushes),
+                               rtol=0, atol=1e-5)
+    target = np.zeros((224, 224), np.uint8)
+    target[100:120, 100:130] = 255
+    objects = np.where(target > 0, 255, 0).astype(np.uint8)
+    with torch.inference_mode():
+        slow = score_pushes(_NoCoarse(m), target, objects, pushes)
+    np.testing.assert_allclose(score_pushes(m, target, objects, pushes), slow, rtol=0, atol=1e-5)
+
+
+class _NoCoarse(nn.Module):
+    """The same network without ``forward_coarse``: the full-output read-out path."""
+
+    def __init__(self, net: nn.Module) -> None:
+        super().__init__()
+        self.net, self.input_size = net, net.input_size
+
+    def forward(self, x):
+        return self.net(x)

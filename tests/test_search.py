@@ -19,6 +19,7 @@ class TreeModel:
                  invalid: frozenset[tuple[str, str]] = frozenset()) -> None:
         self.edges, self.rewards, self.invalid = edges, rewards, invalid
         self.calls: list[tuple[str, str]] = []
+        self.sampled: list[str] = []
 
     def start(self, name: str = "s") -> Step:
         return self._step(name)
@@ -28,6 +29,7 @@ class TreeModel:
         return Step(state=name, observation=name, reward=r, graspable=r >= GRASPABLE)
 
     def actions(self, state: str) -> list[str]:
+        self.sampled.append(state)
         return [a for a, _ in self.edges.get(state, [])]
 
     def step(self, state: str, action: str) -> Step:
@@ -141,8 +143,10 @@ def test_random_rollouts_are_seeded():
 class ConstantPrior:
     def __init__(self, values: dict[str, float]) -> None:
         self.values = values
+        self.scored: list[str] = []
 
     def score(self, observation, actions):
+        self.scored.append(observation)
         return np.array([self.values.get(a, 0.0) for a in actions])
 
 
@@ -152,3 +156,18 @@ def test_prior_orders_expansion_and_wins_the_final_choice_alone():
     res = search(m, m.start(), cfg, np.random.default_rng(0), ConstantPrior({"a": 0.9, "b": 0.2, "c": 0.5}))
     assert m.calls[0] == ("s", "a"), "expansion follows the prior's ranking"
     assert res.action == "a" and res.value == pytest.approx(0.9 + 0.1)
+
+
+@pytest.mark.parametrize("guided", [False, True])
+def test_a_graspable_state_is_never_sampled_nor_scored(guided):
+    """A terminal (graspable) child is never expanded, so its candidates are not sampled and (MORE)
+    not scored by the prior: the reference pre-expands it anyway (reference-facts §14, item 7)."""
+    m = TreeModel(edges={"s": [("a", "sa"), ("b", "sb")], "sa": [("x", "sax")], "sb": [("y", "sby")]},
+                  rewards={"sa": GRASPABLE, "sb": 0.1})
+    prior = ConstantPrior({"a": 0.9, "b": 0.8})  # a's Q_guide falls below 0.8 after 5 visits: b is next
+    cfg = dict(c=0.0, top_m=3, rollout="greedy", use_prior=True, max_depth=3) if guided else dict(max_depth=3)
+    res = search(m, m.start(), SearchConfig(budget=8, early_stop=False, **cfg), np.random.default_rng(0), prior)
+    assert ("s", "a") in m.calls and res.root.children["a"].step.graspable
+    assert "sa" not in m.sampled and "sb" in m.sampled
+    if guided:
+        assert "sa" not in prior.scored and "sb" in prior.scored

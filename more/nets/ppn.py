@@ -101,10 +101,15 @@ class PPNFast(nn.Module):
         nn.init.zeros_(self.predict.bias)
 
     def forward(self, x: Tensor) -> Tensor:
+        return F.interpolate(self.forward_coarse(x), size=(OUTPUT_SIZE, OUTPUT_SIZE), mode="bilinear",
+                             align_corners=False)
+
+    def forward_coarse(self, x: Tensor) -> Tensor:
+        """``[n, 1, s/4, s/4]``: the map ``forward`` upsamples bilinearly to 320. Inference reads its
+        values at a few pixels from this directly (``more.push.prior``), sparing the upsampling."""
         if _channels_last(self):
             x = x.contiguous(memory_format=torch.channels_last)
-        y = self.predict(self.head(self.backbone(x)))
-        return F.interpolate(y, size=(OUTPUT_SIZE, OUTPUT_SIZE), mode="bilinear", align_corners=False)
+        return self.predict(self.head(self.backbone(x)))
 
 
 PPN_MODELS: dict[str, type[nn.Module]] = {"ppn_fast": PPNFast, "ppn_paper": PPNPaper}

@@ -16,8 +16,16 @@ from torch import nn
 
 from more.actions import Push
 from more.checkpoint import load_trained, resolve_device
-from more.nets.ppn import build_ppn
-from more.push.labels import VALUE_MAX, PushGeometry, ppn_input, read_values, state_images
+from more.nets.ppn import OUTPUT_SIZE, build_ppn
+from more.push.labels import (
+    READ_WINDOW,
+    VALUE_MAX,
+    PushGeometry,
+    ppn_input,
+    read_values,
+    start_in_push_frame,
+    state_images,
+)
 from more.sim.observation import Observation
 
 
@@ -41,9 +49,39 @@ def score_pushes(model: nn.Module, target: np.ndarray, objects: np.ndarray, push
         return np.zeros(0, np.float32)
     device = device or next(model.parameters()).device
     x = torch.from_numpy(ppn_input(target, objects, pushes, model.input_size)).to(device)
-    out = model(x)[:, 0].float().cpu().numpy()
-    values = read_values(out, pushes)
+    coarse = getattr(model, "forward_coarse", None)
+    if coarse is not None:
+        values = window_values(coarse(x)[:, 0].float().cpu().numpy(), pushes)
+    else:
+        values = read_values(model(x)[:, 0].float().cpu().numpy(), pushes)
     return np.clip(values, 0.0, VALUE_MAX) if clip else values
+
+
+def _bilinear_weights(pixels: np.ndarray, size: int) -> np.ndarray:
+    """``[len(pixels), size]``: the weights of a coarse axis of ``size`` in the output pixels of
+    PyTorch's bilinear upsampling to ``OUTPUT_SIZE`` (align_corners=False)."""
+    src = np.maximum((pixels + 0.5) * (size / OUTPUT_SIZE) - 0.5, 0.0)
+    i0 = np.floor(src).astype(int)
+    i1 = np.minimum(i0 + 1, size - 1)
+    frac = src - i0
+    w = np.zeros((len(pixels), size))
+    np.add.at(w, (np.arange(len(pixels)), i0), 1.0 - frac)
+    np.add.at(w, (np.arange(len(pixels)), i1), frac)
+    return w
+
+
+def window_values(coarse: np.ndarray, pushes: Sequence[PushGeometry]) -> np.ndarray:
+    """``read_values`` of the coarse maps ``[n, h, w]`` upsampled to 320, computed on each 7x7 window
+    only (separable bilinear weights): the same values without the n x 320 x 320 upsampling."""
+    half = READ_WINDOW // 2
+    values = np.empty(len(pushes), np.float32)
+    for k, push in enumerate(pushes):
+        r, c = (int(round(v)) for v in start_in_push_frame(push))
+        rows = np.arange(max(r - half, 0), min(r + half + 1, OUTPUT_SIZE))
+        cols = np.arange(max(c - half, 0), min(c + half + 1, OUTPUT_SIZE))
+        window = _bilinear_weights(rows, coarse.shape[1]) @ coarse[k] @ _bilinear_weights(cols, coarse.shape[2]).T
+        values[k] = window.max()
+    return values
 
 
 def load_model(model_dir: str | Path, device: str = "auto") -> nn.Module:

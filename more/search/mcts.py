@@ -125,8 +125,8 @@ def _expand(run: _Run, node: Node, action: Hashable) -> Node | None:
         return None
     child = Node(step=out, depth=node.depth + 1, action=action, parent=node,
                  prior=run.prior_of(node.uid, action), uid=run.child_uid(node.uid, action))
-    if child.depth < run.config.max_depth:
-        child.untried = _ordered(run, child, run.state_actions(child.uid, out))
+    if child.depth < run.config.max_depth and not out.graspable:  # a terminal state is never expanded:
+        child.untried = _ordered(run, child, run.state_actions(child.uid, out))  # spare its sampling and prior
     node.children[action] = child
     return child
 

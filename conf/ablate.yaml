@@ -1,0 +1,13 @@
+# The ablation table (pipelines/ablate.py): MCTS and MORE of the main evaluation next to MORE with
+# PPNs trained on data fractions and MORE at other depths (more/results.py: ablation_table).
+evaluate: runs/evaluate/hard   # the main evaluation of the ablation's suite
+ablate: runs/ablate            # data-<fraction>/ and depth-<d>/ runs
+ppn: runs/train_ppn/stage2     # the main PPN (its training record count)
+out: runs/ablation.csv
+
+hydra:
+  output_subdir: null
+  run:
+    dir: .
+  job:
+    chdir: false

@@ -1,0 +1,23 @@
+# @package _global_
+# The paper's scale, for a GPU box or a cluster: the paper's network, 63 arrangements x 5 target
+# switches x 5 trials of 300-iteration MCTS, 50 + 20 epochs, 5 trials on every test case.
+defaults:
+  - default
+  - _self_
+profile_name: paper
+collect_grasp:
+  scenes: 120
+train_gpn:
+  epochs: 30
+collect_push:
+  arrangements: 63
+  trials: 5
+  workers: 8
+train_ppn:
+  model: ppn_paper
+  stage1_epochs: 50
+  stage2_epochs: 20
+evaluate:
+  trials: 5
+ablate:
+  trials: 5

@@ -1,0 +1,23 @@
+# @package _global_
+# Every stage on a few seconds of data: the whole pipeline end to end in CI (a few minutes).
+defaults:
+  - default
+  - _self_
+profile_name: tiny
+collect_grasp:
+  scenes: 3
+train_gpn:
+  epochs: 1
+collect_push:
+  arrangements: 4
+  switches: "[0,1]"
+  budget: 20
+train_ppn:
+  stage1_epochs: 1
+  stage2_epochs: 1
+evaluate:
+  budgets: [3, 6]
+  limit: 2
+ablate:
+  fractions: [0.5]
+  budgets: [3]

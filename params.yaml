@@ -1,0 +1,40 @@
+profile_name: default
+collect_grasp:
+  scenes: 40
+train_gpn:
+  epochs: 12
+collect_push:
+  arrangements: 30
+  switches: '[0,1,2,3,4]'
+  trials: 1
+  budget: 300
+  workers: 2
+train_ppn:
+  model: ppn_fast
+  stage1_epochs: 4
+  stage2_epochs: 1
+evaluate:
+  suites:
+  - hard
+  - simple
+  budgets:
+  - 10
+  - 20
+  - 50
+  trials: 1
+  limit: 0
+ablate:
+  suite: hard
+  fractions:
+  - 0.25
+  - 0.5
+  budgets:
+  - 10
+  - 20
+  - 50
+  depths:
+  - 3
+  trials: 1
+demo:
+  budget: 10
+seed: 0

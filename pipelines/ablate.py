@@ -1,0 +1,33 @@
+"""The ablation table: ``python -m pipelines.ablate [evaluate=runs/evaluate/hard] [out=runs/ablation.csv]``.
+
+Reads the evaluation runs (never reruns them) and writes one row per method x training data x depth
+x budget (``more.results.ablation_table``); DVC plots it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from more.results import ablation_table
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="ablate", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    table = ablation_table(cfg.evaluate, cfg.ablate, cfg.ppn)
+    if table.empty:
+        raise SystemExit(f"no evaluation runs under {cfg.evaluate} or {cfg.ablate}")
+    out = Path(cfg.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    table.to_csv(tmp, index=False)
+    tmp.replace(out)
+    print(table.to_string(index=False))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""Write ``params.yaml``: ``conf/pipeline.yaml`` composed with Hydra, exactly as ``dvc exp run`` does
+with DVC's Hydra composition on (``.dvc/config``), for users of plain ``dvc repro``::
+
+    python -m pipelines.params                    # the default profile (the committed params.yaml)
+    python -m pipelines.params profile=tiny evaluate.trials=2 && dvc repro
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def compose_params(overrides: list[str] | None = None) -> str:
+    """The YAML text of ``params.yaml`` for these Hydra overrides."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base=None):
+        cfg = compose(config_name="pipeline", overrides=list(overrides or []))
+    OmegaConf.resolve(cfg)
+    return OmegaConf.to_yaml(cfg)
+
+
+def main(argv: list[str]) -> None:
+    out = ROOT / "params.yaml"
+    out.write_text(compose_params(argv), encoding="utf-8")
+    print(f"{out.relative_to(ROOT)}: {' '.join(argv) or 'default profile'}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,100 @@
+"""The paper's tables rebuilt from evaluation runs (``more.results``), each with the paper's rows
+next to ours, and the issue's "must reach" checks. Every number is recomputed from episodes.csv."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from more.results import RunDir, find_runs, paired_difference, pick
+from reports import paper
+
+
+def table_runs(suite_dir: Path, budget: int | None) -> list[RunDir]:
+    """The rows of Table I / II: MORE-b, MCTS-b (b = ``budget``, or the largest run) and the PPN."""
+    runs = find_runs(suite_dir)
+    out = [pick(runs, p, budget) or pick(runs, p) for p in ("more", "mcts")] + [pick(runs, "ppn")]
+    return [r for r in out if r is not None]
+
+
+def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple]) -> pd.DataFrame:
+    """``source, method, actions, time_s, completion, grasp_success, cases, trials, unsolved``: ours
+    first, then the paper's quoted rows."""
+    rows = []
+    for run in runs:
+        s = run.summary()
+        rows.append(dict(source="ours", method=run.label, actions=s["actions_per_case"], time_s=s["time_s"],
+                         completion=s["completion"], grasp_success=s["grasp_success"], cases=int(s["cases"]),
+                         trials=int(s["trials"]), unsolved=int(s["cases_unsolved"])))
+    for method, values in quoted.items():
+        rows.append(dict(source="paper", method=method, **dict(zip(paper.COLUMNS, values, strict=True))))
+    return pd.DataFrame(rows)
+
+
+def markdown(table: pd.DataFrame) -> str:
+    """A GitHub table: actions 2 decimals, time in s, percentages; missing values as '-'."""
+    head = "| | method | actions | time | completion | grasp success | cases x trials |\n|---|---|---|---|---|---|---|"
+    lines = [head]
+    for r in table.itertuples():
+        size = f"{int(r.cases)} x {int(r.trials)}" + (f" ({int(r.unsolved)} unsolved)" if r.unsolved else "") \
+            if r.source == "ours" else "-"
+        lines.append(f"| {r.source} | {r.method} | {_num(r.actions, '{:.2f}')} | {_num(r.time_s, '{:.2f} s')} | "
+                     f"{_num(r.completion, '{:.1%}')} | {_num(r.grasp_success, '{:.1%}')} | {size} |")
+    return "\n".join(lines) + "\n"
+
+
+def frame_markdown(frame: pd.DataFrame) -> str:
+    """Any table as GitHub markdown, floats to 3 significant digits."""
+    def cell(v) -> str:
+        return _num(v, "{:.3g}") if isinstance(v, float) else str(v)
+    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines)
+
+
+def _num(v, fmt: str) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
+
+
+def must_reach(suite_dir: Path) -> list[tuple[str, bool | None, str]]:
+    """The issue's targets on one suite: (claim, met or None when a run is missing, the numbers)."""
+    runs = find_runs(suite_dir)
+    mcts50, more10, more50 = pick(runs, "mcts", 50), pick(runs, "more", 10), pick(runs, "more", 50)
+    out: list[tuple[str, bool | None, str]] = []
+    if mcts50 and more10:
+        d, se, n = paired_difference(more10, mcts50)
+        a, b = more10.summary(), mcts50.summary()
+        noise = 2 * se if not math.isnan(se) else 0.0
+        out.append(("MORE-10 needs no more actions than MCTS-50 (within 2 standard errors)",
+                    bool(d <= noise),
+                    f"{a['actions_per_case']:.2f} vs {b['actions_per_case']:.2f}; paired difference "
+                    f"{d:+.2f} +- {se:.2f} over {n} cases"))
+        ratio = a["time_s"] / b["time_s"]
+        out.append(("MORE-10 time <= 0.3 x MCTS-50", bool(ratio <= 0.3),
+                    f"{a['time_s']:.2f} s vs {b['time_s']:.2f} s = {ratio:.2f} x"))
+    if mcts50 and more50:
+        a, b = more50.summary(), mcts50.summary()
+        ratio = a["time_s"] / b["time_s"]
+        out.append(("MORE-50 time <= 0.5 x MCTS-50", bool(ratio <= 0.5),
+                    f"{a['time_s']:.2f} s vs {b['time_s']:.2f} s = {ratio:.2f} x"))
+        out.append(("MORE-50 equal or fewer actions than MCTS-50",
+                    bool(a["actions_per_case"] <= b["actions_per_case"]),
+                    f"{a['actions_per_case']:.2f} vs {b['actions_per_case']:.2f}"))
+    ppn = pick(runs, "ppn")
+    if ppn and runs:
+        times = {r.label: r.summary()["time_s"] for r in runs}
+        fastest = min(times, key=times.__getitem__)
+        out.append(("PPN fastest", fastest == "PPN",
+                    ", ".join(f"{k} {v:.2f} s" for k, v in sorted(times.items(), key=lambda kv: kv[1]))))
+    return out
+
+
+def real_table(real_dir: Path) -> str | None:
+    """Table III from the robot stage's runs (``runs/real_eval/<planner>-<budget>``), or None."""
+    runs = find_runs(real_dir)
+    if not runs:
+        return None
+    return markdown(results_table(runs, {}))

@@ -1,0 +1,124 @@
+"""The report rebuilt from hand-made evaluation runs: every number recomputed from episodes.csv,
+the paper's rows beside ours, the targets judged from the same numbers, the ablation table, and the
+report folder with its figures (no stage output needed)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from hydra import compose, initialize_config_dir
+
+from more.results import ablation_table, find_runs, paired_difference, pick
+from reports import paper
+from reports.build import build
+from reports.tables import markdown, must_reach, results_table, table_runs
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _episodes(planner: str, budget: int, rows: list[tuple[str, int, int, int, float]]) -> pd.DataFrame:
+    """rows: (case, completed, actions, grasp attempts, seconds); one success per completed trial."""
+    out = []
+    for k, (case, done, actions, attempts, secs) in enumerate(rows):
+        out.append(dict(case=case, trial=k, seed=k, planner=planner, budget=budget, completed=done,
+                        num_actions=actions, num_pushes=actions - attempts, grasp_attempts=attempts,
+                        grasp_successes=done, plan_s=secs * 0.9, exec_s=secs * 0.1, total_s=secs))
+    return pd.DataFrame(out)
+
+
+def _write(root: Path, planner: str, budget: int, rows) -> None:
+    folder = root / f"{planner}-{budget}"
+    folder.mkdir(parents=True)
+    _episodes(planner, budget, rows).to_csv(folder / "episodes.csv", index=False)
+
+
+@pytest.fixture
+def hard(tmp_path) -> Path:
+    suite = tmp_path / "evaluate" / "hard"
+    # MCTS-50: A 3 actions in 10 s and 5 in 20 s; B 2 in 6 s twice
+    _write(suite, "mcts", 50, [("A", 1, 3, 1, 10.0), ("A", 1, 5, 2, 20.0), ("B", 1, 2, 1, 6.0), ("B", 1, 2, 1, 6.0)])
+    # MCTS-10: A fails once (15 actions, no grasp)
+    _write(suite, "mcts", 10, [("A", 0, 15, 0, 9.0), ("A", 1, 3, 1, 5.0), ("B", 1, 2, 1, 3.0), ("B", 1, 2, 1, 3.0)])
+    # MORE-10: 3 + 3 on A (2.0 s), 2 + 2 on B (1.0 s) -> exactly MCTS-50's B, one action fewer on A
+    _write(suite, "more", 10, [("A", 1, 3, 1, 2.0), ("A", 1, 3, 1, 2.0), ("B", 1, 2, 1, 1.0), ("B", 1, 2, 1, 1.0)])
+    # MORE-50: A 5 actions (two grasps, one failed) in 6 s, B 2 in 4 s
+    _write(suite, "more", 50, [("A", 1, 5, 2, 6.0), ("A", 1, 5, 2, 6.0), ("B", 1, 2, 1, 4.0), ("B", 1, 2, 1, 4.0)])
+    _write(suite, "ppn", 0, [("A", 1, 6, 1, 0.5), ("A", 0, 15, 0, 1.5), ("B", 1, 2, 1, 0.2), ("B", 1, 2, 1, 0.2)])
+    return suite
+
+
+def test_table_recomputes_every_number_from_episodes(hard):
+    runs = table_runs(hard, 50)
+    assert [r.label for r in runs] == ["MORE-50", "MCTS-50", "PPN"]
+    table = results_table(runs, paper.TABLE_I).set_index("method")
+    ours = table[table["source"] == "ours"]
+    # MCTS-50: actions (8/2 + 4/2)/2 = 3; time (15 + 6)/2; grasp success (2/3 + 1)/2
+    assert ours.loc["MCTS-50", "actions"] == pytest.approx(3.0)
+    assert ours.loc["MCTS-50", "time_s"] == pytest.approx(10.5)
+    assert ours.loc["MCTS-50", "grasp_success"] == pytest.approx((2 / 3 + 1) / 2)
+    # PPN: A 21 actions / 1 success = 21, B 2 -> 11.5; completion (0.5 + 1) / 2
+    assert ours.loc["PPN", "actions"] == pytest.approx(11.5) and ours.loc["PPN", "completion"] == 0.75
+    assert ours.loc["MORE-50", "grasp_success"] == pytest.approx(0.75)
+    assert table.loc["MORE-50"].iloc[1]["source"] == "paper" and table.loc["MCTS-50"].iloc[1]["time_s"] == 208.0
+    text = markdown(results_table(runs, paper.TABLE_I))
+    assert "| ours | MCTS-50 | 3.00 | 10.50 s | 100.0% | 83.3% | 2 x 2 |" in text
+    assert "| paper | MORE-50 | 2.61 | 82.00 s | 100.0% | 99.2% | - |" in text
+
+
+def test_table_falls_back_to_the_largest_budget(hard):
+    assert [r.label for r in table_runs(hard, 20)] == ["MORE-50", "MCTS-50", "PPN"]
+    assert pick(find_runs(hard), "mcts").budget == 50 and pick(find_runs(hard), "mcts", 7) is None
+
+
+def test_targets_are_judged_from_the_same_numbers(hard):
+    d, se, n = paired_difference(pick(find_runs(hard), "more", 10), pick(find_runs(hard), "mcts", 50))
+    assert (d, n) == (pytest.approx(-0.5), 2) and se == pytest.approx(0.5)  # A: 3 - 4, B: 2 - 2
+    checks = {claim: (met, numbers) for claim, met, numbers in must_reach(hard)}
+    assert checks["MORE-10 needs no more actions than MCTS-50 (within 2 standard errors)"][0] is True
+    met, numbers = checks["MORE-10 time <= 0.3 x MCTS-50"]
+    assert met is True and numbers == "1.50 s vs 10.50 s = 0.14 x"
+    met, numbers = checks["MORE-50 time <= 0.5 x MCTS-50"]
+    assert met is True and numbers == "5.00 s vs 10.50 s = 0.48 x"
+    assert checks["MORE-50 equal or fewer actions than MCTS-50"] == (False, "3.50 vs 3.00")  # A 5, B 2
+    assert checks["PPN fastest"][0] is True
+
+
+def test_ablation_table_joins_main_runs_fractions_and_depths(hard, tmp_path):
+    ablate = tmp_path / "ablate"
+    _write(ablate / "data-0.5", "more", 10, [("A", 1, 5, 1, 3.0), ("B", 1, 3, 1, 2.0)])
+    (ablate / "data-0.5" / "stage2").mkdir()
+    (ablate / "data-0.5" / "stage2" / "metrics.json").write_text('{"train_records": 40}')
+    _write(ablate / "depth-3", "more", 10, [("A", 1, 2, 1, 4.0), ("B", 1, 2, 1, 4.0)])
+    train = tmp_path / "train"
+    train.mkdir()
+    (train / "metrics.json").write_text('{"train_records": 80}')
+    t = ablation_table(hard, ablate, train)
+    assert len(t) == 2 + 2 + 1 + 1  # MCTS-10/50, MORE-10/50 (all data), MORE-10 on half, MORE-10 depth 3
+    half = t[(t["data_fraction"] == 0.5)].iloc[0]
+    assert half["train_records"] == 40 and half["actions_per_case"] == 4.0 and half["time_s"] == 2.5
+    deep = t[t["depth"] == 3].iloc[0]
+    assert deep["train_records"] == 80 and deep["actions_per_case"] == 2.0
+    assert math.isnan(t[t["method"] == "MCTS"].iloc[0]["data_fraction"])
+
+
+def test_report_folder_from_hand_made_runs(hard, tmp_path):
+    (hard.parent / "simple").mkdir()
+    _write(hard.parent / "simple", "mcts", 50, [("E", 1, 1, 1, 0.5)])
+    ablation = tmp_path / "ablation.csv"
+    ablation_table(hard, tmp_path / "none", tmp_path / "none").to_csv(ablation, index=False)
+    out = tmp_path / "out"
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("report", overrides=[f"evaluate={hard.parent}", f"ablation={ablation}", f"out={out}",
+                                           f"ppn={tmp_path / 'none'}", f"push_data={tmp_path / 'none'}",
+                                           f"params={tmp_path / 'none.yaml'}", f"real_eval={tmp_path / 'none'}"])
+    report = build(cfg).read_text()
+    for name in ("fig_actions_per_case.png", "fig_time_per_case.png", "fig_ablation.png", "table1.md",
+                 "table2.md", "ablation.md"):
+        assert (out / name).stat().st_size > 0, name
+        assert name in report or name.endswith(".md")
+    assert "| ours | MCTS-50 | 1.00 | 0.50 s |" in (out / "table2.md").read_text()
+    assert "go-PGN (quoted) | 2.77 | - | 99.0% | 90.0%" in report
+    assert "Table III (robot)" in report and "Not run" in report
