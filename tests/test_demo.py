@@ -1,0 +1,59 @@
+"""The demo entry point end to end: Hydra composition, a recorded episode, determinism (the whole
+pipeline's `dvc exp run` is in test_pipeline.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+
+from more.record import rerun_cli_env, rerun_executable
+from more.sim.config import SimConfig
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+
+
+def env() -> dict[str, str]:
+    e = rerun_cli_env()
+    e.update(DVC_NO_ANALYTICS="1", PATH=f"{BIN}{os.pathsep}{e.get('PATH', '')}")
+    return e
+
+
+def test_config_composes_into_the_library_objects():
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("demo", overrides=["sim.push_speed=0.15", "max_actions=2", "planner.budget=4"])
+    sim = instantiate(cfg.sim)
+    assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
+    assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
+    assert instantiate(cfg.grasp.execution).config.centre_radius == 2.0
+    assert cfg.grasp.planning == cfg.grasp.execution
+    assert instantiate(cfg.planner).search.budget == 4
+
+
+def run_demo(out: Path, *overrides: str) -> dict:
+    subprocess.run([sys.executable, "-m", "pipelines.demo", f"out={out}", *overrides], cwd=ROOT, env=env(),
+                   check=True, capture_output=True, text=True)
+    return json.loads((out / "result.json").read_text())
+
+
+def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
+    a = run_demo(tmp_path / "a", "seed=3", "planner.budget=3")
+    b = run_demo(tmp_path / "b", "seed=3", "planner.budget=3")
+    assert a["num_actions"] >= 1 and a["num_pushes"] + a["grasp_attempts"] == a["num_actions"]
+    timing = {"plan_s", "exec_s", "total_s"}
+    assert {k: v for k, v in a.items() if k not in timing} == {k: v for k, v in b.items() if k not in timing}
+    assert (tmp_path / "a" / f"{a['case']}.txt").read_text() == (tmp_path / "b" / f"{b['case']}.txt").read_text()
+    rrd = tmp_path / "a" / "episode-000.rrd"
+    verify = subprocess.run([str(rerun_executable()), "rrd", "verify", str(rrd)], env=env(), capture_output=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_demo_with_recording_off_writes_no_rrd(tmp_path):
+    run_demo(tmp_path, "record=false", "max_actions=1", "planner.budget=2")
+    assert not list(tmp_path.glob("*.rrd"))
