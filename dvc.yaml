@@ -46,7 +46,9 @@ stages:
       - runs/train_gpn/metrics.csv:
           cache: false
   gpn_eval:
-    cmd: python -m more.grasp.evaluate --model-dir runs/train_gpn --out runs/gpn_eval
+    cmd: python -m more.grasp.evaluate --model-dir runs/train_gpn --out runs/gpn_eval --scenes ${gpn_eval.scenes}
+    params:
+      - gpn_eval
     deps:
       - runs/train_gpn/model.pt
       - more/grasp
@@ -361,7 +363,6 @@ stages:
     deps:
       - runs/evaluate
       - runs/ablation.csv
-      - runs/cases
       - runs/train_ppn/stage2/model.pt
       - runs/demo
       - runs/push_data

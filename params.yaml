@@ -2,7 +2,9 @@ profile_name: default
 collect_grasp:
   scenes: 40
 train_gpn:
-  epochs: 12
+  epochs: 20
+gpn_eval:
+  scenes: 20
 collect_push:
   arrangements: 30
   switches: '[0,1,2,3,4]'
@@ -30,7 +32,6 @@ ablate:
   - 0.5
   budgets:
   - 10
-  - 20
   - 50
   depths:
   - 3

@@ -127,11 +127,12 @@ def bench_gpn_paper_state(world: World, cases: list[Case]) -> float:
 def _bench_ppn(name: str, world: World, cases: list[Case], reps: int) -> float:
     import torch  # noqa: PLC0415
 
+    from more.nets.backbone import fuse_batchnorm  # noqa: PLC0415
     from more.nets.ppn import build_ppn  # noqa: PLC0415
     from more.push.prior import PPNPrior  # noqa: PLC0415
 
-    torch.manual_seed(0)
-    model = build_ppn(name).eval().to(memory_format=torch.channels_last)
+    torch.manual_seed(0)  # as more.push.prior.load_model prepares a trained one:
+    model = fuse_batchnorm(build_ppn(name).eval()).to(memory_format=torch.channels_last)
     prior = PPNPrior(model=model)
     rng = np.random.default_rng(0)
     states = [(obs, sample_pushes(obs, rng)) for _, obs in _cycle(world, cases, reps)]

@@ -433,18 +433,22 @@ def generate_adversarial(rng: Rng, n_objects: int,
     return _retry(build, accept, max_tries)
 
 
-def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "easy"] = "adversarial",
+def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "simple", "easy"] = "adversarial",
                    accept: Callable[[Case], bool] | None = None, max_tries: int = 100) -> list[Case]:
-    """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``) or
-    ``easy-000``... (3-6 objects, ``generate_cluttered``). Case i depends only on (seed, i)."""
-    if kind not in ("adversarial", "easy"):
-        raise ValueError(f"kind must be 'adversarial' or 'easy', got {kind!r}")
+    """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``),
+    ``simple-000``... (the same tight packing with 3-5 objects) or ``easy-000``... (3-6 objects,
+    ``generate_cluttered``). Case i depends only on (seed, i)."""
+    if kind not in ("adversarial", "simple", "easy"):
+        raise ValueError(f"kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
     out = []
     for i in range(n_cases):
         rng = np.random.default_rng([seed, i])
         if kind == "adversarial":
             n = int(rng.integers(5, 12))
             out.append(generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{i:03d}"))
+        elif kind == "simple":
+            n = int(rng.integers(3, 6))
+            out.append(generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"simple-{i:03d}"))
         else:
             n = int(rng.integers(3, 7))
             out.append(generate_cluttered(rng, n, accept=accept, max_tries=max_tries, name=f"easy-{i:03d}"))

@@ -62,8 +62,8 @@ def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0
 
 
 def generated_suite(seed: int, n_cases: int, kind: str, world: World, grasp: GraspEvaluator) -> list[Case]:
-    """``n_cases`` generated cases; adversarial ones are filtered by ``adversarial_filter``."""
-    accept = adversarial_filter(world, grasp) if kind == "adversarial" else None
+    """``n_cases`` generated cases; adversarial and simple ones are filtered by ``adversarial_filter``."""
+    accept = adversarial_filter(world, grasp) if kind in ("adversarial", "simple") else None
     return generate_suite(seed, n_cases, kind, accept=accept)
 
 
@@ -82,20 +82,24 @@ def paper_suite(folder: str = "simple") -> list[Case]:
     return load_dir(path)
 
 
-def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list[Case]:
+def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple: int = 0) -> list[Case]:
     """The generated benchmark suites (``cases=hard`` and ``cases=simple`` through ``suite``):
     ``adversarial`` cases filtered by ``adversarial_filter`` with the analytic evaluator (fixed, so
-    the suite does not change with the grasp evaluator under test), then ``easy`` ones. Written to
+    the suite does not change with the grasp evaluator under test), then ``simple`` ones (filtered
+    the same way), then ``easy`` ones. Written to
     ``folder`` as case files with a manifest; a folder already holding this suite is read instead of
     regenerating it."""
     out = Path(folder)
     manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
+    if simple:
+        manifest["simple"] = simple
     mpath = out / "manifest.json"
     if mpath.is_file() and json.loads(mpath.read_text()) == manifest:
         return load_dir(out)
     with World() as world:
         grasp = AnalyticGrasp()
         cases = generated_suite(seed, adversarial, "adversarial", world, grasp) if adversarial else []
+        cases += generated_suite(seed, simple, "simple", world, grasp) if simple else []
         cases += generate_suite(seed, easy, "easy") if easy else []
     out.mkdir(parents=True, exist_ok=True)
     for stale in out.glob("*.txt"):
@@ -109,11 +113,12 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str) -> list
 
 
 def suite(kind: str, n: int, seed: int, folder: str) -> list[Case]:
-    """``n`` generated cases of one kind (``cases=hard``: ``adversarial``, ``cases=simple``: ``easy``),
-    cached in ``folder`` like ``generated_cases``; case i is the same whatever ``n``."""
-    if kind not in ("adversarial", "easy"):
-        raise ValueError(f"suite kind must be 'adversarial' or 'easy', got {kind!r}")
-    return generated_cases(seed, n if kind == "adversarial" else 0, n if kind == "easy" else 0, folder)
+    """``n`` generated cases of one kind (``cases=hard``: ``adversarial``, ``cases=simple``: ``simple``;
+    ``easy`` also works), cached in ``folder`` like ``generated_cases``; case i is the same whatever ``n``."""
+    if kind not in ("adversarial", "simple", "easy"):
+        raise ValueError(f"suite kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
+    count = {k: n if kind == k else 0 for k in ("adversarial", "simple", "easy")}
+    return generated_cases(seed, count["adversarial"], count["easy"], folder, count["simple"])
 
 
 def build_cases(cfg: Any, limit: int = 0) -> list[Case]:

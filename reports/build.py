@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import shutil
 from pathlib import Path
 
 import hydra
@@ -44,15 +43,15 @@ def machine() -> str:
 
 def build(cfg: DictConfig) -> Path:
     out = Path(cfg.out)
-    if out.exists():
-        shutil.rmtree(out)  # only what this run writes, so no stale figure survives
-    out.mkdir(parents=True)
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in [*out.glob("*.md"), *out.glob("*.png")]:  # what a build writes: no stale figure survives
+        stale.unlink()
     params = yaml.safe_load(Path(cfg.params).read_text()) if Path(cfg.params).is_file() else {}
     evaluate = Path(cfg.evaluate)
     md = ["# Report: MORE reproduction\n",
-          f"Rebuilt by `python -m reports.build` from the stage outputs (`dvc repro`). Profile "
-          f"**{params.get('profile_name', '?')}**, evaluation trials {params.get('evaluate', {}).get('trials', '?')} "
-          f"per case, seed {params.get('seed', '?')}; the analytic grasp evaluator executes and plans grasps.\n",
+          f"Rebuilt by `python -m reports.build` from the stage outputs in `{evaluate}` (`dvc repro`). Profile "
+          f"**{params.get('profile_name', '?')}** (`{cfg.params}`), seed {params.get('seed', '?')}; each row of "
+          f"ours gives its cases x trials; the analytic grasp evaluator executes and plans grasps.\n",
           f"Our machine: {machine()}. The paper's: i7-9700K + RTX 2080 Ti.\n"]
     md += _table_section(cfg.table1, evaluate, paper.TABLE_I, "Table I", "hard", out, figures=True)
     md += _table_section(cfg.table2, evaluate, paper.TABLE_II, "Table II", "simple", out, figures=False)

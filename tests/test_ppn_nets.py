@@ -77,3 +77,29 @@ class _NoCoarse(nn.Module):
 
     def forward(self, x):
         return self.net(x)
+
+
+def test_batchnorm_folding_keeps_the_outputs():
+    import copy  # noqa: PLC0415
+
+    from more.nets.backbone import fuse_batchnorm  # noqa: PLC0415
+
+    torch.manual_seed(0)
+    m = build_ppn("ppn_fast")
+    for bn in (b for b in m.modules() if isinstance(b, nn.BatchNorm2d)):  # non-trivial statistics
+        bn.running_mean.uniform_(-0.5, 0.5)
+        bn.running_var.uniform_(0.5, 2.0)
+        bn.weight.data.uniform_(0.5, 1.5)
+        bn.bias.data.uniform_(-0.2, 0.2)
+    m.eval()
+    fused = fuse_batchnorm(copy.deepcopy(m))
+    assert not any(isinstance(b, nn.BatchNorm2d) for b in fused.modules())
+    x = torch.rand(3, 2, 160, 160)
+    with torch.no_grad():
+        torch.testing.assert_close(fused(x), m(x), rtol=1e-4, atol=1e-5)
+    try:
+        fuse_batchnorm(build_ppn("ppn_fast").train())
+    except ValueError as e:
+        assert "eval" in str(e)
+    else:
+        raise AssertionError("a training-mode network must be refused")

@@ -24,3 +24,22 @@ def test_generated_suite_is_written_reused_and_regenerated_on_change(tmp_path, w
     world.load(first[0])
     assert AnalyticGrasp().evaluate(world.observe()).score <= 0.8
     assert 5 <= len(first[0].objects) <= 11 and all(3 <= len(c.objects) <= 6 for c in first[1:])
+
+
+def test_simple_suite_is_a_small_tight_packing_whose_target_needs_a_push(tmp_path, world):
+    from hydra import compose, initialize_config_dir  # noqa: PLC0415
+
+    from more.scenes import build_cases, suite  # noqa: PLC0415
+
+    two = suite("simple", 2, 0, str(tmp_path / "two"))
+    assert [c.name for c in two] == ["simple-000", "simple-001"]
+    assert all(3 <= len(c.objects) <= 5 for c in two)
+    for case in two:
+        world.load(case)
+        assert AnalyticGrasp().evaluate(world.observe()).score <= 0.8
+    # case i does not depend on the suite's size: `limit` generates a prefix only
+    conf = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "conf")
+    with initialize_config_dir(config_dir=conf, version_base="1.3"):
+        cfg = compose("evaluate", overrides=["cases=simple", f"cases.folder={tmp_path / 'one'}"])
+    one = build_cases(cfg.cases, limit=1)
+    assert len(one) == 1 and cases.dumps(one[0]) == cases.dumps(two[0])

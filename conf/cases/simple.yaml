@@ -1,7 +1,7 @@
-# The project's simple suite (stand-in for the paper's 10 simple cases, Table II): 3-6 loosely
-# placed blocks.
+# The project's simple suite (stand-in for the paper's 10 simple cases, Table II): the hard suite's
+# tight packing with only 3-5 blocks, filtered the same way (the target needs a push first).
 _target_: more.scenes.suite
-kind: easy
+kind: simple
 n: 10
 seed: 0
-folder: runs/cases/generated-s${.seed}-a0-e${.n}
+folder: runs/cases/generated-s${.seed}-simple-n${.n}

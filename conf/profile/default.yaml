@@ -5,7 +5,9 @@ profile_name: default
 collect_grasp:
   scenes: 40            # random scenes of 10 blocks, 40 grasps each
 train_gpn:
-  epochs: 12
+  epochs: 20
+gpn_eval:
+  scenes: 20            # held-out scenes of the grasp-evaluator comparison (seed 1000)
 collect_push:
   arrangements: 30      # seeded training arrangements (more.scenes.training_suite)
   switches: "[0,1,2,3,4]"   # object k made the target (a Hydra list, passed as text)
@@ -24,7 +26,7 @@ evaluate:
 ablate:
   suite: hard
   fractions: [0.25, 0.5]   # PPNs trained on these shares of the training arrangements (1.0: the main one)
-  budgets: [10, 20, 50]
+  budgets: [10, 50]     # the main evaluation has MORE (all data) and MCTS at every budget
   depths: [3]           # MORE with this many pushes per branch besides the default 2
   trials: 1
 demo:

@@ -8,4 +8,5 @@ profile_name: full
 evaluate:
   trials: 5
 ablate:
+  budgets: [10, 20, 50]
   trials: 5

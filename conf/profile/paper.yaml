@@ -9,6 +9,8 @@ collect_grasp:
   scenes: 120
 train_gpn:
   epochs: 30
+gpn_eval:
+  scenes: 60
 collect_push:
   arrangements: 63
   trials: 5
@@ -20,4 +22,5 @@ train_ppn:
 evaluate:
   trials: 5
 ablate:
+  budgets: [10, 20, 50]
   trials: 5

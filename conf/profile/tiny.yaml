@@ -8,6 +8,8 @@ collect_grasp:
   scenes: 3
 train_gpn:
   epochs: 1
+gpn_eval:
+  scenes: 3
 collect_push:
   arrangements: 4
   switches: "[0,1]"

@@ -199,3 +199,27 @@ __all__ = [
     "init_weights",
     "make_norm",
 ]
+
+
+def fuse_batchnorm(module: nn.Module) -> nn.Module:
+    """Fold every BatchNorm that directly follows a conv into the conv's weights and bias, for
+    inference (eval mode, in place): ``convK``/``bnK`` attribute pairs and consecutive (Conv2d,
+    BatchNorm2d) entries of a Sequential. The outputs are unchanged up to float rounding; at this
+    network's narrow widths the separate BN passes are a large share of a CPU forward."""
+    from torch.nn.utils.fusion import fuse_conv_bn_eval  # noqa: PLC0415
+
+    if module.training:
+        raise ValueError("fuse_batchnorm is for eval-mode networks")
+    for parent in list(module.modules()):
+        children = dict(parent.named_children())
+        if isinstance(parent, nn.Sequential):
+            names = list(children)
+            pairs = [(a, b) for a, b in zip(names, names[1:], strict=False)]
+        else:
+            pairs = [(n, "bn" + n.removeprefix("conv")) for n in children if n.startswith("conv")]
+        for conv_name, bn_name in pairs:
+            conv, bn = children.get(conv_name), children.get(bn_name)
+            if isinstance(conv, nn.Conv2d) and isinstance(bn, nn.BatchNorm2d):
+                setattr(parent, conv_name, fuse_conv_bn_eval(conv, bn))
+                setattr(parent, bn_name, nn.Identity())
+    return module

@@ -16,6 +16,7 @@ from torch import nn
 
 from more.actions import Push
 from more.checkpoint import load_trained, resolve_device
+from more.nets.backbone import fuse_batchnorm
 from more.nets.ppn import OUTPUT_SIZE, build_ppn
 from more.push.labels import (
     READ_WINDOW,
@@ -86,10 +87,11 @@ def window_values(coarse: np.ndarray, pushes: Sequence[PushGeometry]) -> np.ndar
 
 def load_model(model_dir: str | Path, device: str = "auto") -> nn.Module:
     """A trained PPN from a ``train_ppn`` output folder (``more.checkpoint.load_trained``), in eval
-    mode on ``device`` (channels_last on the CPU)."""
+    mode on ``device``, batch norms folded into the convs (``fuse_batchnorm``), channels_last on the
+    CPU. For inference only: to train further, build the network and load ``model.pt`` instead."""
     model = load_trained(model_dir, build_ppn)
     dev = resolve_device(device)
-    model = model.to(dev).eval()
+    model = fuse_batchnorm(model.to(dev).eval())
     if dev.type == "cpu":
         model = model.to(memory_format=torch.channels_last)
     return model
