@@ -436,7 +436,7 @@ def generate_adversarial(rng: Rng, n_objects: int,
 def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "simple", "easy"] = "adversarial",
                    accept: Callable[[Case], bool] | None = None, max_tries: int = 100) -> list[Case]:
     """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``),
-    ``simple-000``... (the same tight packing with 3-5 objects) or ``easy-000``... (3-6 objects,
+    ``simple-000``... (the same tight packing with 4-6 objects) or ``easy-000``... (3-6 objects,
     ``generate_cluttered``). Case i depends only on (seed, i)."""
     if kind not in ("adversarial", "simple", "easy"):
         raise ValueError(f"kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
@@ -446,9 +446,9 @@ def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "simple
         if kind == "adversarial":
             n = int(rng.integers(5, 12))
             out.append(generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{i:03d}"))
-        elif kind == "simple":
-            n = int(rng.integers(3, 6))
-            out.append(generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"simple-{i:03d}"))
+        elif kind == "simple":  # with 3 blocks the target is rarely boxed in: the filter needs more tries
+            n = int(rng.integers(4, 7))
+            out.append(generate_adversarial(rng, n, accept=accept, max_tries=4 * max_tries, name=f"simple-{i:03d}"))
         else:
             n = int(rng.integers(3, 7))
             out.append(generate_cluttered(rng, n, accept=accept, max_tries=max_tries, name=f"easy-{i:03d}"))

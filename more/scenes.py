@@ -86,9 +86,8 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple:
     """The generated benchmark suites (``cases=hard`` and ``cases=simple`` through ``suite``):
     ``adversarial`` cases filtered by ``adversarial_filter`` with the analytic evaluator (fixed, so
     the suite does not change with the grasp evaluator under test), then ``simple`` ones (filtered
-    the same way), then ``easy`` ones. Written to
-    ``folder`` as case files with a manifest; a folder already holding this suite is read instead of
-    regenerating it."""
+    the same way), then ``easy`` ones. Written to ``folder`` as case files with a manifest; a folder
+    already holding this suite is read instead of regenerating it."""
     out = Path(folder)
     manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
     if simple:

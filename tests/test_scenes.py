@@ -33,7 +33,7 @@ def test_simple_suite_is_a_small_tight_packing_whose_target_needs_a_push(tmp_pat
 
     two = suite("simple", 2, 0, str(tmp_path / "two"))
     assert [c.name for c in two] == ["simple-000", "simple-001"]
-    assert all(3 <= len(c.objects) <= 5 for c in two)
+    assert all(4 <= len(c.objects) <= 6 for c in two)
     for case in two:
         world.load(case)
         assert AnalyticGrasp().evaluate(world.observe()).score <= 0.8

@@ -1,5 +1,5 @@
 # The project's simple suite (stand-in for the paper's 10 simple cases, Table II): the hard suite's
-# tight packing with only 3-5 blocks, filtered the same way (the target needs a push first).
+# tight packing with only 4-6 blocks, filtered the same way (the target needs a push first).
 _target_: more.scenes.suite
 kind: simple
 n: 10
