@@ -1,6 +1,7 @@
 # @package _global_
 # The default profile's data and networks, evaluated as the paper does: 5 trials per case for every
-# method, budget and ablation cell (about 1.5 h on a 2-core CPU).
+# method, budget and ablation cell (on a 2-core CPU the 5-trial hard-suite runs of MCTS-10/50,
+# MORE-10/50 and the PPN alone take ~18 min).
 defaults:
   - default
   - _self_
