@@ -92,7 +92,9 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
         pytest.skip("git is needed for a DVC project")
     project = tmp_path / "project"
     _copy_project(project)
-    env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1",
+    identity = {f"GIT_{who}_{what}": value for who in ("AUTHOR", "COMMITTER")
+                for what, value in (("NAME", "ci"), ("EMAIL", "ci@example.com"))}  # exp run commits refs
+    env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1", **identity,
                PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
 
     def dvc(*args: str) -> subprocess.CompletedProcess:
