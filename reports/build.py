@@ -49,7 +49,7 @@ def build(cfg: DictConfig) -> Path:
     params = yaml.safe_load(Path(cfg.params).read_text()) if Path(cfg.params).is_file() else {}
     evaluate = Path(cfg.evaluate)
     md = ["# Report: MORE reproduction\n",
-          f"Rebuilt by `python -m reports.build` from the stage outputs in `{evaluate}` (`dvc repro`). Profile "
+          f"Rebuilt by `python -m reports.build` from the evaluation runs in `{evaluate}`. Profile "
           f"**{params.get('profile_name', '?')}** (`{cfg.params}`), seed {params.get('seed', '?')}; each row of "
           f"ours gives its cases x trials; the analytic grasp evaluator executes and plans grasps.\n",
           f"Our machine: {machine()}. The paper's: i7-9700K + RTX 2080 Ti.\n"]
