@@ -1,5 +1,5 @@
 # The pipeline: collect_grasp -> train_gpn -> gpn_eval; collect_push -> train_ppn_stage1 -> stage2
-# -> evaluate_{mcts,more,ppn} (planner x budget x suite) -> ablate_* -> ablate -> report; demo.
+# -> evaluate_{mcts,more,ppn} (planner x budget x suite) -> ablate_* -> ablate -> real_eval -> report; demo.
 # Parameters: params.yaml, which is conf/pipeline.yaml composed by Hydra (profile included):
 # `dvc exp run -S profile=tiny` recomposes it, `python -m pipelines.params profile=tiny` too.
 # Each stage is a thin Hydra entry point in pipelines/ and gets its values as overrides.
@@ -322,7 +322,7 @@ stages:
   ablate_depth:
     matrix:
       depth: ${ablate.depths}
-      budget: ${ablate.budgets}
+      budget: ${ablate.depth_budgets}
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} planner.search.max_depth=${item.depth}
       cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
@@ -354,6 +354,58 @@ stages:
       - runs/ablation.csv:
           cache: false
 
+  real_eval:
+    # The robot stage on the simulated reality: MORE-10, MCTS-10 and the PPN through the robot
+    # interface, planning on perceived poses (Table III).
+    foreach:
+      more-10: {planner: more, budget: 10}
+      mcts-10: {planner: mcts, budget: 10}
+      ppn-0: {planner: ppn, budget: 0}
+    do:
+      cmd: >-
+        python -m pipelines.real_eval planner=${item.planner} planner.budget=${item.budget} robot=sim_real
+        cases=${real_eval.suite} limit=${real_eval.cases} trials=${real_eval.trials} seed=${seed} record=none
+        out=runs/real_eval/${key}
+      params:
+        - real_eval
+        - seed
+      deps:
+        - runs/train_ppn/stage2/model.pt
+        - more/robot
+        - more/sim
+        - more/search
+        - more/nets
+        - more/push/prior.py
+        - more/grasp/base.py
+        - more/grasp/analytic.py
+        - more/actions.py
+        - more/cases.py
+        - more/scenes.py
+        - more/planning.py
+        - more/planner.py
+        - more/episode.py
+        - more/evaluation.py
+        - more/metrics.py
+        - pipelines/real_eval.py
+        - conf/real_eval.yaml
+        - conf/robot
+        - conf/planner
+        - conf/sim
+        - conf/grasp
+        - conf/cases
+      outs:
+        - runs/real_eval/${key}/episodes.csv:
+            cache: false
+        - runs/real_eval/${key}/summary.csv:
+            cache: false
+        - runs/real_eval/${key}/perception.csv:
+            cache: false
+      metrics:
+        - runs/real_eval/${key}/summary.json:
+            cache: false
+        - runs/real_eval/${key}/perception.json:
+            cache: false
+
   report:
     cmd: python -m reports.build out=reports/out
     params:
@@ -363,6 +415,7 @@ stages:
     deps:
       - runs/evaluate
       - runs/ablation.csv
+      - runs/real_eval
       - runs/train_ppn/stage2/model.pt
       - runs/demo
       - runs/push_data

@@ -1,10 +1,10 @@
 profile_name: default
 collect_grasp:
-  scenes: 40
+  scenes: 24
 train_gpn:
-  epochs: 20
+  epochs: 12
 gpn_eval:
-  scenes: 20
+  scenes: 10
 collect_push:
   arrangements: 30
   switches: '[0,1,2,3,4]'
@@ -35,6 +35,12 @@ ablate:
   - 50
   depths:
   - 3
+  depth_budgets:
+  - 10
+  trials: 1
+real_eval:
+  suite: hard
+  cases: 6
   trials: 1
 demo:
   budget: 10

@@ -17,7 +17,7 @@ table2:
   suite: simple
   budget: 50
 ablation: runs/ablation.csv
-real_eval: runs/real_eval        # Table III, once the robot stage exists
+real_eval: runs/real_eval        # Table III: the robot stage's runs (<planner>-<budget>/)
 push_data: runs/push_data
 ppn: runs/train_ppn/stage2
 ppn_stage1: runs/train_ppn/stage1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import zlib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -41,19 +41,33 @@ def record_mode(value: object) -> str:
     return mode
 
 
+Play = Callable[[Case, int, int, Recorder | NullRecorder], Episode]
+"""Runs one trial: ``play(case, trial, trial_seed, recorder) -> Episode``."""
+
+
 def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
              seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
              planning_grasp: GraspEvaluator | None = None) -> pd.DataFrame:
-    """Every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
+    """Every case x trial in simulation (one execution and one planning world); returns the episodes
+    table and writes the outputs of ``run_trials``."""
+    with World(sim) as execution, World(sim) as planning:
+        def play(case: Case, trial: int, s: int, recorder: Recorder | NullRecorder) -> Episode:
+            return run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder, planning_grasp)
+
+        return run_trials(cases, planner, trials, seed, out, play, record)
+
+
+def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: Path, play: Play,
+               record: str = "first") -> pd.DataFrame:
+    """Play every case x trial; returns the episodes table and writes ``episodes.csv``, ``summary.csv``
     (and its row as ``summary.json``, DVC metrics) and the recordings into ``out``. Finished trials
     are appended to ``episodes.jsonl`` as they end, so a killed run resumes where it stopped (same
     planner, budget and seeds)."""
-    episode = episode or EpisodeConfig()
     out.mkdir(parents=True, exist_ok=True)
     log = out / "episodes.jsonl"
     done = _finished(log, planner)
     todo = [(c, t) for c in cases for t in range(trials)]
-    with World(sim) as execution, World(sim) as planning, log.open("a") as sink:
+    with log.open("a") as sink:
         bar = tqdm(todo, desc=f"{planner.name}-{planner.budget}", unit="trial", dynamic_ncols=True)
         for case, trial in bar:
             s = trial_seed(seed, case.name, trial)
@@ -62,8 +76,7 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
             rec_on = record == "all" or (record == "first" and trial == 0)
             recorder = Recorder(out / f"{case.name}-t{trial}.rrd") if rec_on else NullRecorder()
             with recorder:
-                ep = run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder,
-                                 planning_grasp)
+                ep = play(case, trial, s, recorder)
             sink.write(json.dumps(ep.row()) + "\n")
             sink.flush()
             done[(case.name, trial, s)] = ep.row()
@@ -73,10 +86,10 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
     table = pd.DataFrame(rows)
     extra = [c for c in table.columns if c not in EPISODE_COLUMNS]
     table = table[EPISODE_COLUMNS + extra].sort_values(["case", "trial"]).reset_index(drop=True)
-    _write_csv(table, out / "episodes.csv")
+    write_csv(table, out / "episodes.csv")
     summary = summarise(table)
-    _write_csv(summary, out / "summary.csv")
-    _write_json(summary.iloc[0].to_dict(), out / "summary.json")
+    write_csv(summary, out / "summary.csv")
+    write_json(summary.iloc[0].to_dict(), out / "summary.json")
     return table
 
 
@@ -93,8 +106,8 @@ def _finished(log: Path, planner: Planner) -> dict[tuple[str, int, int], dict]:
     return done
 
 
-def _write_json(row: dict, path: Path) -> None:
-    """The summary as DVC metrics; NaN (no case solved) becomes null."""
+def write_json(row: dict, path: Path) -> None:
+    """A flat record as JSON (DVC metrics), written atomically; NaN (no case solved) becomes null."""
     clean = {k: (None if isinstance(v, float) and v != v else v.item() if hasattr(v, "item") else v)
              for k, v in row.items()}
     tmp = path.with_suffix(".json.tmp")
@@ -102,10 +115,11 @@ def _write_json(row: dict, path: Path) -> None:
     tmp.replace(path)
 
 
-def _write_csv(table: pd.DataFrame, path: Path) -> None:
+def write_csv(table: pd.DataFrame, path: Path) -> None:
+    """``table`` as CSV, written atomically (a killed run never leaves half a file)."""
     tmp = path.with_suffix(".csv.tmp")
     table.to_csv(tmp, index=False)
     tmp.replace(path)
 
 
-__all__ = ["evaluate", "trial_seed", "record_mode", "Episode"]
+__all__ = ["evaluate", "run_trials", "trial_seed", "record_mode", "write_csv", "write_json", "Episode"]

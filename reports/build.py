@@ -25,7 +25,7 @@ from omegaconf import DictConfig
 from more.results import find_runs
 from more.scenes import build_cases
 from reports import fig_ablation, fig_per_case, fig_ppn_io, fig_ppn_labels, fig_tree, paper
-from reports.tables import frame_markdown, markdown, must_reach, real_table, results_table, table_runs
+from reports.tables import frame_markdown, markdown, must_reach, real_checks, real_table, results_table, table_runs
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -55,12 +55,7 @@ def build(cfg: DictConfig) -> Path:
           f"Our machine: {machine()}. The paper's: i7-9700K + RTX 2080 Ti.\n"]
     md += _table_section(cfg.table1, evaluate, paper.TABLE_I, "Table I", "hard", out, figures=True)
     md += _table_section(cfg.table2, evaluate, paper.TABLE_II, "Table II", "simple", out, figures=False)
-    md += ["## Table III (robot)\n"]
-    real = real_table(Path(cfg.real_eval))
-    if real:
-        (out / "table3.md").write_text(real)
-    md += [real if real else f"Not run: the robot stage (`real_eval`) has produced no runs in `{cfg.real_eval}` "
-           f"yet. For comparison, {paper.TABLE_III_NOTE}.\n"]
+    md += _real_section(Path(cfg.real_eval), evaluate / cfg.table1.suite, out)
     md += _targets(evaluate / cfg.table1.suite)
     md += _ablation(Path(cfg.ablation), out)
     md += _networks(cfg, out)
@@ -95,6 +90,22 @@ def _targets(suite: Path) -> list[str]:
         lines.append(f"| {claim} | {'-' if met is None else 'yes' if met else '**no**'} | {numbers} |")
     if not checks:
         lines.append("| (MCTS-50, MORE-10/50 or PPN runs missing) | - | - |")
+    return lines + [""]
+
+
+def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
+    head = f"## Table III: the robot stage (ours: `{real_dir}`, the simulated reality)\n"
+    table = real_table(real_dir)
+    if table is None:
+        return [head, f"No robot-stage runs in `{real_dir}` (the `real_eval` stage).\n"]
+    text = markdown(table)
+    (out / "table3.md").write_text(text)
+    lines = [head, "Time = planning only, as in the paper. Ours: the first cases of the hard suite through "
+             "`robot=sim_real` (perturbed blocks, a miscalibrated noisy RealSense, planning on perceived poses); "
+             "the paper's: 6 real cases (4 simple, 2 hard) on a UR5e.\n", text,
+             "| target (issue 7) | met | ours |", "|---|---|---|"]
+    for claim, met, numbers in real_checks(real_dir, sim_suite):
+        lines.append(f"| {claim} | {'-' if met is None else 'yes' if met else '**no**'} | {numbers} |")
     return lines + [""]
 
 

@@ -22,4 +22,9 @@ ABLATION_TEXT = {  # §V "Ablation Studies", 22 hard cases: actions, seconds per
     "MCTS-10": (3.19, 127.0),
     "MCTS-50": (2.69, 208.0),
 }
-TABLE_III_NOTE = "paper Table III: 6 real cases, budgets 10 (MCTS-10: 3.67 actions, 190 s, 100 %, 95.8 %)"
+TABLE_III = {  # 6 real cases (4 simple, 2 hard), budgets 10; time = planning only
+    "MORE-10": (2.83, 36.0, 1.00, 1.00),
+    "MCTS-10": (3.67, 190.0, 1.00, 0.958),
+    "PPN": (3.72, 3.0, 0.945, 0.958),
+    "go-PGN (quoted)": (4.62, None, 0.950, 0.866),
+}

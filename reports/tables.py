@@ -9,7 +9,9 @@ from pathlib import Path
 
 import pandas as pd
 
+from more.metrics import per_case
 from more.results import RunDir, find_runs, paired_difference, pick
+from more.robot.scene import perception_summary
 from reports import paper
 
 
@@ -20,13 +22,14 @@ def table_runs(suite_dir: Path, budget: int | None) -> list[RunDir]:
     return [r for r in out if r is not None]
 
 
-def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple]) -> pd.DataFrame:
+def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple], time: str = "time_s") -> pd.DataFrame:
     """``source, method, actions, time_s, completion, grasp_success, cases, trials, unsolved``: ours
-    first, then the paper's quoted rows."""
+    first, then the paper's quoted rows. ``time``: the summary column shown as time (``plan_s`` for
+    Table III, which reports planning only)."""
     rows = []
     for run in runs:
         s = run.summary()
-        rows.append(dict(source="ours", method=run.label, actions=s["actions_per_case"], time_s=s["time_s"],
+        rows.append(dict(source="ours", method=run.label, actions=s["actions_per_case"], time_s=s[time],
                          completion=s["completion"], grasp_success=s["grasp_success"], cases=int(s["cases"]),
                          trials=int(s["trials"]), unsolved=int(s["cases_unsolved"])))
     for method, values in quoted.items():
@@ -92,9 +95,35 @@ def must_reach(suite_dir: Path) -> list[tuple[str, bool | None, str]]:
     return out
 
 
-def real_table(real_dir: Path) -> str | None:
-    """Table III from the robot stage's runs (``runs/real_eval/<planner>-<budget>``), or None."""
-    runs = find_runs(real_dir)
-    if not runs:
-        return None
-    return markdown(results_table(runs, {}))
+def real_table(real_dir: Path) -> pd.DataFrame | None:
+    """Table III from the robot stage's runs (``runs/real_eval/<planner>-<budget>``), time = planning
+    only as in the paper; None when there are none."""
+    runs = table_runs(real_dir, 10)
+    return results_table(runs, paper.TABLE_III, time="plan_s") if runs else None
+
+
+def real_checks(real_dir: Path, sim_dir: Path) -> list[tuple[str, bool | None, str]]:
+    """Issue 7's targets: MORE-10 through the robot completes every case, its actions per case within
+    0.5 of MORE-10 in simulation on the same cases (``sim_dir``: the hard suite's runs), and perception's
+    median pose error <= 5 mm / 5 deg (here on the stage's frames)."""
+    real, sim = pick(find_runs(real_dir), "more", 10), pick(find_runs(sim_dir), "more", 10)
+    out: list[tuple[str, bool | None, str]] = []
+    if real is not None:
+        per = per_case(real.episodes())
+        out.append(("MORE-10 completes all cases", bool((per["completion"] == 1).all()),
+                    f"completion {per['completion'].mean():.1%} over {len(per)} cases x {int(per['trials'].max())}"))
+        if sim is not None:
+            ours = float(per["actions"].mean())
+            base = per_case(sim.episodes())
+            base = base[base.index.isin(per.index)]["actions"].mean()
+            out.append(("MORE-10 actions within 0.5 of simulation on the same cases", bool(abs(ours - base) <= 0.5),
+                        f"{ours:.2f} vs {base:.2f} in simulation ({sim.folder})"))
+    rows = [pd.read_csv(p) for p in sorted(Path(real_dir).glob("*/perception.csv"))]
+    if rows:
+        s = perception_summary(pd.concat(rows).to_dict("records"))
+        met = s["position_error_mm_median"] <= 5 and s["yaw_error_deg_median"] <= 5
+        out.append(("pose error median <= 5 mm / 5 deg", bool(met),
+                    f"{s['position_error_mm_median']:.2f} mm / {s['yaw_error_deg_median']:.2f} deg over {s['frames']} "
+                    f"frames; shapes {s['shape_accuracy']:.1%} right; {s['missed_per_frame']:.2f} missed and "
+                    f"{s['spurious_per_frame']:.2f} spurious blocks per frame"))
+    return out

@@ -42,6 +42,8 @@ def test_profiles_scale_as_documented():
     assert paper["collect_push"]["arrangements"] == 63 and paper["collect_push"]["trials"] == 5
     assert (paper["train_ppn"]["stage1_epochs"], paper["train_ppn"]["stage2_epochs"]) == (50, 20)
     assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
+    assert (default["real_eval"]["cases"], default["real_eval"]["trials"], full["real_eval"]["trials"]) == (6, 1, 5)
+    assert tiny["real_eval"]["cases"] < default["real_eval"]["cases"]
 
 
 def _stage_commands() -> dict[str, list[str]]:
@@ -55,7 +57,8 @@ def test_every_stage_command_composes_with_its_config():
     commands = _stage_commands()
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
-                "ablate_train@0.25", "ablate_more@0.5-50", "ablate_depth@3-10", "demo@more"}
+                "ablate_train@0.25", "ablate_more@0.5-50", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
+                "real_eval@ppn-0"}
     assert expected <= set(commands)
     composed = 0
     for name, cmds in commands.items():
@@ -70,6 +73,9 @@ def test_every_stage_command_composes_with_its_config():
             composed += 1
             if name.startswith("evaluate_more@hard-20"):
                 assert cfg.planner.name == "more" and cfg.planner.budget == 20 and cfg.out.endswith("hard/more-20")
+            if name == "real_eval@mcts-10":
+                assert cfg.planner.name == "mcts" and cfg.planner.budget == 10 and cfg.limit == 6
+                assert cfg.robot._target_.endswith("SimRealRobot") and cfg.out == "runs/real_eval/mcts-10"
     assert composed >= len(expected)
 
 
@@ -110,9 +116,13 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
         assert (out / name).stat().st_size > 1000, name
         assert f"]({name})" in report, name
     assert "Profile **tiny**" in report and "| ours | MORE-6 |" in report and "| paper | MCTS-50 | 2.69" in report
+    table3 = (out / "table3.md").read_text()  # the robot stage fed Table III
+    assert "| ours | MORE-10 |" in table3 and "| ours | PPN |" in table3 and "| paper | MCTS-10 | 3.67" in table3
+    assert "MORE-10 completes all cases" in report
     status = dvc("status")
     assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
     metrics = dvc("metrics", "show")
     assert metrics.returncode == 0 and "runs/evaluate/hard/more-6/summary.json" in metrics.stdout
+    assert "runs/real_eval/more-10/perception.json" in metrics.stdout
     plots = dvc("plots", "show", "-o", str(tmp_path / "plots"))
     assert plots.returncode == 0 and (tmp_path / "plots" / "index.html").is_file(), plots.stderr

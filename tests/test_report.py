@@ -121,4 +121,4 @@ def test_report_folder_from_hand_made_runs(hard, tmp_path):
         assert name in report or name.endswith(".md")
     assert "| ours | MCTS-50 | 1.00 | 0.50 s |" in (out / "table2.md").read_text()
     assert "go-PGN (quoted) | 2.77 | - | 99.0% | 90.0%" in report
-    assert "Table III (robot)" in report and "Not run" in report
+    assert "Table III: the robot stage" in report and "No robot-stage runs" in report

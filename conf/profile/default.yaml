@@ -3,11 +3,11 @@
 # (`make demo`), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
 profile_name: default
 collect_grasp:
-  scenes: 40            # random scenes of 10 blocks, 40 grasps each
+  scenes: 24            # random scenes of 10 blocks, 40 grasps each (the entry point's default: 120)
 train_gpn:
-  epochs: 20
+  epochs: 12
 gpn_eval:
-  scenes: 20            # held-out scenes of the grasp-evaluator comparison (seed 1000)
+  scenes: 10            # held-out scenes of the grasp-evaluator comparison (seed 1000)
 collect_push:
   arrangements: 30      # seeded training arrangements (more.scenes.training_suite)
   switches: "[0,1,2,3,4]"   # object k made the target (a Hydra list, passed as text)
@@ -28,6 +28,11 @@ ablate:
   fractions: [0.25, 0.5]   # PPNs trained on these shares of the training arrangements (1.0: the main one)
   budgets: [10, 50]     # the main evaluation has MORE (all data) and MCTS at every budget
   depths: [3]           # MORE with this many pushes per branch besides the default 2
+  depth_budgets: [10]   # ... at these budgets
   trials: 1
+real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PPN
+  suite: hard
+  cases: 6              # the paper's robot evaluation: six cases
+  trials: 1             # paper: 3 per case
 demo:
   budget: 10

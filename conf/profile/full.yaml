@@ -11,3 +11,6 @@ evaluate:
 ablate:
   budgets: [10, 20, 50]
   trials: 5
+  depth_budgets: [10, 20, 50]
+real_eval:
+  trials: 5

@@ -23,3 +23,6 @@ evaluate:
 ablate:
   fractions: [0.5]
   budgets: [3]
+  depth_budgets: [3]
+real_eval:
+  cases: 1

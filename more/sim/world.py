@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import os
 import tempfile
+import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -113,15 +115,20 @@ class World:
         p.changeDynamics(self.floor, -1, lateralFriction=cfg.table_friction, restitution=cfg.table_restitution,
                          linearDamping=cfg.table_damping, angularDamping=cfg.table_damping, physicsClientId=c)
         self.gripper = Gripper.build(c, cfg)
-        self._shape_ids: dict[str, tuple[int, int]] = {}
+        self._shape_ids: dict[BlockShape, tuple[int, int]] = {}
 
     # --- scene --------------------------------------------------------------------------------
-    def load(self, case: Case) -> int:
+    def load(self, case: Case, shapes: Sequence[BlockShape] | None = None) -> int:
         """Replace the scene by ``case``'s objects (a ``more.cases.Case``), placed at their poses, then
-        settled. Returns the settling steps spent."""
+        settled. ``shapes`` replaces the named shape of each object (the robot stage's reality uses
+        resized blocks). Returns the settling steps spent."""
         self._reset_physics()
-        self.blocks = [_Block(-1, shape_from_file_name(o.shape), tuple(int(round(255 * v)) for v in o.rgb))
-                       for o in case.objects]
+        if shapes is None:
+            shapes = [shape_from_file_name(o.shape) for o in case.objects]
+        elif len(shapes) != len(case.objects):
+            raise ValueError(f"{len(shapes)} shapes for the {len(case.objects)} objects of case {case.name!r}")
+        self.blocks = [_Block(-1, shape, tuple(int(round(255 * v)) for v in o.rgb))
+                       for o, shape in zip(case.objects, shapes, strict=True)]
         state = np.zeros((len(case.objects), 13))
         for k, o in enumerate(case.objects):
             state[k, :3] = o.position
@@ -133,7 +140,7 @@ class World:
         return steps
 
     def _shape(self, shape: BlockShape) -> tuple[int, int]:
-        if shape.name not in self._shape_ids:
+        if shape not in self._shape_ids:
             c = self.client
             visuals = self.config.visuals or self.config.gui
             if shape.kind == "box":
@@ -146,21 +153,23 @@ class World:
                 vis = (p.createVisualShape(p.GEOM_CYLINDER, radius=r, length=shape.height, physicsClientId=c)
                        if visuals else -1)
             else:
-                path = self._mesh_file(shape.name)
+                path = self._mesh_file(shape)
                 col = p.createCollisionShape(p.GEOM_MESH, fileName=path, physicsClientId=c)
                 vis = p.createVisualShape(p.GEOM_MESH, fileName=path, physicsClientId=c) if visuals else -1
-            self._shape_ids[shape.name] = (col, vis)
-        return self._shape_ids[shape.name]
+            self._shape_ids[shape] = (col, vis)
+        return self._shape_ids[shape]
 
-    def _mesh_file(self, name: str) -> str:
+    def _mesh_file(self, shape: BlockShape) -> str:
         # PyBullet builds a compound of convex hulls from an OBJ with one group per part; meshes are
         # generated from ``blocks`` (no asset files shipped) into a per-process folder.
         if self._asset_dir is None:
             self._asset_dir = tempfile.mkdtemp(prefix="more-blocks-")
-        path = os.path.join(self._asset_dir, f"{name}.obj")
+        nominal = shape == shape_from_file_name(shape.name)
+        stem = shape.name if nominal else f"{shape.name}-{zlib.crc32(repr(shape.parts).encode()):08x}"
+        path = os.path.join(self._asset_dir, f"{stem}.obj")
         if not os.path.exists(path):
             with open(path + ".tmp", "w") as f:
-                f.write(mesh_obj_text(name))
+                f.write(mesh_obj_text(shape))
             os.replace(path + ".tmp", path)
         return path
 
@@ -169,9 +178,9 @@ class World:
         shape are made in a single batch call (8x cheaper than one call per body); the creation
         order is therefore by shape, then case order -- the same every time."""
         c, cfg = self.client, self.config
-        groups: dict[str, list[int]] = {}
+        groups: dict[BlockShape, list[int]] = {}
         for k, b in enumerate(self.blocks):
-            groups.setdefault(b.shape.name, []).append(k)
+            groups.setdefault(b.shape, []).append(k)
         for idx in groups.values():
             col, vis = self._shape(self.blocks[idx[0]].shape)
             ids = p.createMultiBody(cfg.object_mass, col, vis, batchPositions=[state[k, :3].tolist() for k in idx],

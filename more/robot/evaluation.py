@@ -1,0 +1,71 @@
+"""The robot stage's evaluation: every case x trial through a ``Robot``, planning on perception.
+
+Same trials, seeds, resume log and CSVs as ``more.evaluation`` (``plan_s`` is planning only; the
+execution time holds the robot's motions, the captures and perception), plus ``perception.csv``
+(``more.robot.scene.PERCEPTION_COLUMNS``) when the robot can be scored (the simulated reality).
+A trial's perception rows are appended to ``perception.jsonl`` before its episode row, so a trial
+killed in between runs again and its last rows win.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+
+import pandas as pd
+
+from more.cases import Case
+from more.episode import Episode, EpisodeConfig, run_episode
+from more.evaluation import run_trials, trial_seed, write_csv, write_json
+from more.grasp.base import GraspEvaluator
+from more.planner import Planner
+from more.record import NullRecorder, Recorder
+from more.robot.base import Robot
+from more.robot.perception import PerceptionConfig
+from more.robot.scene import PERCEPTION_COLUMNS, BeliefWorld, PerceivedScene, perception_summary
+from more.sim.config import SimConfig
+
+
+def evaluate_robot(cases: Sequence[Case], planner: Planner, robot: Robot, sim: SimConfig, grasp: GraspEvaluator,
+                   trials: int, seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
+                   planning_grasp: GraspEvaluator | None = None,
+                   perception: PerceptionConfig | None = None) -> pd.DataFrame:
+    """Run the planner through ``robot`` (module docstring); returns the episodes table."""
+    truth = getattr(robot, "hidden_truth", None)  # only the simulated reality can be scored
+    log = out / "perception.jsonl"
+    out.mkdir(parents=True, exist_ok=True)
+    with BeliefWorld(sim) as belief, log.open("a") as sink:
+        scene = PerceivedScene(robot, belief, perception or PerceptionConfig(), truth)
+
+        def play(case: Case, trial: int, s: int, recorder: Recorder | NullRecorder) -> Episode:
+            scene.seed = s
+            ep = run_episode(case, trial, s, planner, scene, belief, grasp, episode, recorder, planning_grasp)
+            if truth is not None:
+                key = dict(case=case.name, trial=trial, seed=s)
+                sink.write(json.dumps(dict(**key, rows=scene.rows)) + "\n")
+                sink.flush()
+            return ep
+
+        table = run_trials(cases, planner, trials, seed, out, play, record)
+    if truth is not None:
+        wanted = {(c.name, t, trial_seed(seed, c.name, t)) for c in cases for t in range(trials)}
+        rows = _perception_rows(log, wanted)
+        write_csv(pd.DataFrame(rows, columns=PERCEPTION_COLUMNS), out / "perception.csv")
+        write_json(perception_summary(rows), out / "perception.json")
+    return table
+
+
+def _perception_rows(log: Path, wanted: set[tuple[str, int, int]]) -> list[dict]:
+    last: dict[tuple[str, int, int], list[dict]] = {}
+    for line in log.read_text().splitlines():
+        try:
+            entry = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # cut short by a kill: that trial ran again
+        key = (entry["case"], int(entry["trial"]), int(entry["seed"]))
+        last[key] = [dict(case=key[0], trial=key[1], seed=key[2], **r) for r in entry["rows"]]
+    return [r for key in sorted(last) if key in wanted for r in last[key]]
+
+
+__all__ = ["evaluate_robot"]

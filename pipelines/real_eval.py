@@ -1,0 +1,47 @@
+"""The robot stage (DESIGN §4 contract, issue 7): a planner on a case suite through a robot.
+
+    python -m pipelines.real_eval planner=more planner.budget=10 [robot=sim_real] [limit=6] \
+        trials=1 seed=0 out=<dir> [record=first|all|none] [robot/perturbation=none]
+    python -m pipelines.real_eval robot=ur5e robot.dry_run=false robot.host=<ip> robot.calibration=<file>
+
+Writes episodes.csv and summary.csv (as pipelines.evaluate; plan_s holds planning only),
+perception.csv and perception.json (pose errors against the hidden truth, sim_real only).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from more.episode import EpisodeConfig
+from more.evaluation import record_mode
+from more.grasp import build_evaluators
+from more.robot.evaluation import evaluate_robot
+from more.scenes import build_cases
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="real_eval", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    cases = build_cases(cfg.cases, int(cfg.limit))
+    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    robot = instantiate(cfg.robot, _convert_="all")
+    perception = instantiate(cfg.perception, _convert_="all")
+    try:
+        episodes = evaluate_robot(cases, instantiate(cfg.planner), robot, instantiate(cfg.sim), grasp,
+                                  trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
+                                  record=record_mode(cfg.record),
+                                  episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)),
+                                  planning_grasp=planning_grasp, perception=perception)
+    finally:
+        robot.close()
+    summary = (Path(cfg.out) / "summary.csv").read_text()
+    print(f"{len(episodes)} trials on {episodes['case'].nunique()} cases -> {cfg.out}\n{summary}", end="")
+
+
+if __name__ == "__main__":
+    main()
