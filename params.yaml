@@ -29,7 +29,6 @@ ablate:
   suite: hard
   fractions:
   - 0.25
-  - 0.5
   budgets:
   - 10
   - 50

@@ -57,7 +57,7 @@ def test_every_stage_command_composes_with_its_config():
     commands = _stage_commands()
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
-                "ablate_train@0.25", "ablate_more@0.5-50", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
+                "ablate_train@0.25", "ablate_more@0.25-50", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
                 "real_eval@ppn-0"}
     assert expected <= set(commands)
     composed = 0

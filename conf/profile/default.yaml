@@ -25,7 +25,7 @@ evaluate:
   limit: 0              # first N cases of each suite (0: all)
 ablate:
   suite: hard
-  fractions: [0.25, 0.5]   # PPNs trained on these shares of the training arrangements (1.0: the main one)
+  fractions: [0.25]     # PPNs trained on these shares of the training arrangements (1.0: the main one)
   budgets: [10, 50]     # the main evaluation has MORE (all data) and MCTS at every budget
   depths: [3]           # MORE with this many pushes per branch besides the default 2
   depth_budgets: [10]   # ... at these budgets

@@ -9,6 +9,7 @@ profile_name: full
 evaluate:
   trials: 5
 ablate:
+  fractions: [0.25, 0.5]
   budgets: [10, 20, 50]
   trials: 5
   depth_budgets: [10, 20, 50]

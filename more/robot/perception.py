@@ -9,11 +9,13 @@
    scaled by the best shading gain in ``gain`` (a top face renders at ~0.94 of its albedo, rounded
    tops darker towards their rim), or none when no colour is close (block sides, mixed edge cells).
    The target is the blue one (``more.sim.blocks.TARGET_RGB``).
-4. Each connected region of one colour is explained greedily by known footprints: every shape at
-   every ``yaw_step`` is correlated with a weight image (+1 on the region, 0 on colourless
-   foreground, ``-outside_weight`` elsewhere) and the best placement wins; it is refined to sub-mm
-   and sub-degree by a pattern search on a 0.5 mm grid, its cells are taken out, and the rest of the
-   region is explained again (touching blocks of one colour come apart this way).
+4. Each connected region of one colour is explained by known footprints: every shape at every
+   ``yaw_step`` is correlated with a weight image (+1 on the region, 0 on colourless foreground,
+   ``-outside_weight`` elsewhere); the best placement is refined to sub-mm and sub-degree by a pattern
+   search on a 0.5 mm grid, its cells are taken out and the rest of the region is explained again.
+   A region no single block covers (touching blocks of one colour) tries each shape's best placement
+   first, ranked by how much of its outline lies on the region's outline, and keeps the set of blocks
+   that explains the region best at ``block_cost`` per block.
 
 Footprints are drawn with the project's one rasteriser (``more.sim.heightmap.rasterise``), so the
 fitted pose is the pose whose heightmap matches the observed one.
