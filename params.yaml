@@ -21,7 +21,6 @@ evaluate:
   - simple
   budgets:
   - 10
-  - 20
   - 50
   trials: 1
   limit: 0
@@ -31,7 +30,6 @@ ablate:
   - 0.25
   budgets:
   - 10
-  - 50
   depths:
   - 3
   depth_budgets:

@@ -39,6 +39,7 @@ def test_profiles_scale_as_documented():
     assert tiny["collect_push"]["arrangements"] < default["collect_push"]["arrangements"] < 63
     assert tiny["evaluate"]["limit"] > 0 and default["evaluate"]["limit"] == 0
     assert full["evaluate"]["trials"] == 5 and full["collect_push"] == default["collect_push"]
+    assert default["evaluate"]["budgets"] == [10, 50] and full["evaluate"]["budgets"] == [10, 20, 50]
     assert paper["collect_push"]["arrangements"] == 63 and paper["collect_push"]["trials"] == 5
     assert (paper["train_ppn"]["stage1_epochs"], paper["train_ppn"]["stage2_epochs"]) == (50, 20)
     assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
@@ -57,7 +58,7 @@ def test_every_stage_command_composes_with_its_config():
     commands = _stage_commands()
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
-                "ablate_train@0.25", "ablate_more@0.25-50", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
+                "ablate_train@0.25", "ablate_more@0.25-10", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
                 "real_eval@ppn-0"}
     assert expected <= set(commands)
     composed = 0
@@ -71,8 +72,8 @@ def test_every_stage_command_composes_with_its_config():
                 cfg = compose(config, overrides=argv[3:])
             OmegaConf.to_container(cfg, resolve=True)  # every interpolation resolves
             composed += 1
-            if name.startswith("evaluate_more@hard-20"):
-                assert cfg.planner.name == "more" and cfg.planner.budget == 20 and cfg.out.endswith("hard/more-20")
+            if name.startswith("evaluate_more@hard-50"):
+                assert cfg.planner.name == "more" and cfg.planner.budget == 50 and cfg.out.endswith("hard/more-50")
             if name == "real_eval@mcts-10":
                 assert cfg.planner.name == "mcts" and cfg.planner.budget == 10 and cfg.limit == 6
                 assert cfg.robot._target_.endswith("SimRealRobot") and cfg.out == "runs/real_eval/mcts-10"

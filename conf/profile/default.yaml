@@ -20,13 +20,13 @@ train_ppn:
   stage2_epochs: 1      # paper: 20
 evaluate:
   suites: [hard, simple]   # conf/cases/<suite>.yaml
-  budgets: [10, 20, 50]    # MCTS-N and MORE-N; the PPN searches nothing
+  budgets: [10, 50]        # MCTS-N and MORE-N (full, paper: 10, 20, 50); the PPN searches nothing
   trials: 1             # paper: 5 (profile=full)
   limit: 0              # first N cases of each suite (0: all)
 ablate:
   suite: hard
   fractions: [0.25]     # PPNs trained on these shares of the training arrangements (1.0: the main one)
-  budgets: [10, 50]     # the main evaluation has MORE (all data) and MCTS at every budget
+  budgets: [10]         # the main evaluation has MORE (all data) and MCTS at every budget
   depths: [3]           # MORE with this many pushes per branch besides the default 2
   depth_budgets: [10]   # ... at these budgets
   trials: 1

@@ -7,6 +7,7 @@ defaults:
   - _self_
 profile_name: full
 evaluate:
+  budgets: [10, 20, 50]
   trials: 5
 ablate:
   fractions: [0.25, 0.5]

@@ -20,6 +20,7 @@ train_ppn:
   stage1_epochs: 50
   stage2_epochs: 20
 evaluate:
+  budgets: [10, 20, 50]
   trials: 5
 ablate:
   fractions: [0.25, 0.5]
