@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import paper_files, require
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
@@ -28,7 +29,6 @@ from more.search import SearchConfig
 from more.sim.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
 from more.sim.config import SimConfig
 from more.sim.world import World
-from tests.conftest import paper_files, require
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 RGB = [tuple(c / 255 for c in col) for col in PALETTE]
