@@ -27,6 +27,7 @@ from more.robot.scene import PERCEPTION_COLUMNS, BeliefWorld, PerceivedScene, pe
 from more.robot.sim_real import Perturbation, SimRealRobot, TrueObject
 from more.search import SearchConfig
 from more.sim.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
+from more.sim.camera import REALSENSE_D455
 from more.sim.config import SimConfig
 from more.sim.world import World
 
@@ -213,6 +214,8 @@ def test_real_eval_config_composes(overrides):
         assert isinstance(robot.envelope, SafetyEnvelope) and robot.envelope.x == (0.17, 0.83)
         if overrides == ["robot/perturbation=none"]:
             assert robot.perturbation == Perturbation.none()
+        if overrides != ["robot=ur5e"]:
+            assert robot.camera == REALSENSE_D455  # the calibrated camera: reference-facts §4's D455
     finally:
         robot.close()
     assert isinstance(instantiate(cfg.perception, _convert_="all"), PerceptionConfig)

@@ -5,18 +5,7 @@ defaults:
   - _self_
 
 _target_: more.robot.sim_real.SimRealRobot
-camera:   # as calibrated: the RealSense D455 of reference-facts §4, 0.7 m above (0.5, 0), looking down
-  _target_: more.sim.camera.Camera.from_euler
-  width: 1280
-  height: 720
-  fx: 634.72
-  fy: 634.118
-  cx: 644.216
-  cy: 368.458
-  position: [0.5, 0.0, 0.7]
-  euler: [0.0, 3.141592653589793, -1.5707963267948966]
-  near: 0.01
-  far: 2.0
+# camera: the calibrated camera, more.sim.camera.REALSENSE_D455 (reference-facts §4) unless given
 envelope:
   _target_: more.robot.safety.SafetyEnvelope
   x: [0.17, 0.83]        # workspace x 0.276..0.724 plus a push length and 1 cm: a push may end past the edge
