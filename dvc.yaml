@@ -1,5 +1,6 @@
 # The pipeline: collect_grasp -> train_gpn -> gpn_eval; collect_push -> train_ppn_stage1 -> stage2
-# -> evaluate_{mcts,more,ppn} (planner x budget x suite) -> ablate_* -> ablate -> real_eval -> report; demo.
+# -> evaluate_{mcts,more,ppn} (planner x budget x suite) -> ablate_* -> ablate; train_ppn_stage2 -> lifelong@1
+# -> lifelong@2 ... -> lifelong_rounds; real_eval; all of them -> report; demo.
 # Parameters: params.yaml, which is conf/pipeline.yaml composed by Hydra (profile included):
 # `dvc exp run -S profile=tiny` recomposes it, `python -m pipelines.params profile=tiny` too.
 # Each stage is a thin Hydra entry point in pipelines/ and gets its values as overrides.
@@ -79,6 +80,8 @@ stages:
       - more/scenes.py
       - more/planning.py
       - more/planner.py
+      - more/planning_pool.py
+      - more/fanout.py
       - more/episode.py
       - more/evaluation.py
       - more/push/collect.py
@@ -179,6 +182,8 @@ stages:
       - more/scenes.py
       - more/planning.py
       - more/planner.py
+      - more/planning_pool.py
+      - more/fanout.py
       - more/episode.py
       - more/evaluation.py
       - more/metrics.py
@@ -224,6 +229,8 @@ stages:
       - more/scenes.py
       - more/planning.py
       - more/planner.py
+      - more/planning_pool.py
+      - more/fanout.py
       - more/episode.py
       - more/evaluation.py
       - more/metrics.py
@@ -306,6 +313,8 @@ stages:
       - more/scenes.py
       - more/planning.py
       - more/planner.py
+      - more/planning_pool.py
+      - more/fanout.py
       - more/episode.py
       - more/evaluation.py
       - more/metrics.py
@@ -354,6 +363,109 @@ stages:
       - runs/ablation.csv:
           cache: false
 
+  lifelong:
+    # The interleaving loop (more/lifelong.py), one stage per round after round 0 (collect_push +
+    # train_ppn): MORE with the previous round's PPN collects trees on new training arrangements,
+    # the previous PPN fine-tunes on every round's data, MORE-N with it is evaluated on the hard
+    # suite. Each item names its previous PPN and the datasets so far (params lifelong.rounds);
+    # the data dependency is the last of them (each earlier one is upstream of it).
+    foreach: ${lifelong.rounds}
+    do:
+      cmd: >-
+        python -m pipelines.lifelong round=${key} prev=${item.prev} 'data=${item.data}'
+        out=runs/lifelong/round-${key} collect.base=${collect_push.arrangements}
+        collect.arrangements=${lifelong.arrangements} 'collect.switches=${lifelong.switches}'
+        collect.trials=${lifelong.trials} collect.planner.budget=${lifelong.budget} collect.workers=${lifelong.workers}
+        train.epochs=${lifelong.epochs} evaluate.planner.budget=${lifelong.eval_budget}
+        evaluate.limit=${lifelong.limit} evaluate.trials=${lifelong.eval_trials} seed=${seed}
+      params:
+        - lifelong.arrangements
+        - lifelong.switches
+        - lifelong.trials
+        - lifelong.budget
+        - lifelong.workers
+        - lifelong.epochs
+        - lifelong.eval_budget
+        - lifelong.limit
+        - lifelong.eval_trials
+        - collect_push.arrangements
+        - seed
+      deps:
+        - ${item.prev}/model.pt
+        - ${item.last_data}
+        - more/lifelong.py
+        - more/nets
+        - more/checkpoint.py
+        - more/push
+        - more/sim
+        - more/search
+        - more/grasp/base.py
+        - more/grasp/analytic.py
+        - more/actions.py
+        - more/cases.py
+        - more/scenes.py
+        - more/planning.py
+        - more/planner.py
+        - more/planning_pool.py
+        - more/fanout.py
+        - more/episode.py
+        - more/evaluation.py
+        - more/metrics.py
+        - pipelines/lifelong.py
+        - conf/lifelong.yaml
+        - conf/planner/more.yaml
+        - conf/train/ppn_stage1.yaml
+        - conf/train/ppn_stage2.yaml
+        - conf/sim
+        - conf/grasp
+        - conf/cases
+      outs:
+        - runs/lifelong/round-${key}/data
+        - runs/lifelong/round-${key}/ppn/model.pt
+        - runs/lifelong/round-${key}/ppn/model.json:
+            cache: false
+        - runs/lifelong/round-${key}/ppn/checkpoint.pt
+        - runs/lifelong/round-${key}/eval/episodes.csv:
+            cache: false
+        - runs/lifelong/round-${key}/eval/summary.csv:
+            cache: false
+      metrics:
+        - runs/lifelong/round-${key}/round.json:
+            cache: false
+        - runs/lifelong/round-${key}/ppn/metrics.json:
+            cache: false
+        - runs/lifelong/round-${key}/eval/summary.json:
+            cache: false
+      plots:
+        - runs/lifelong/round-${key}/ppn/metrics.csv:
+            cache: false
+  lifelong_rounds:
+    # runs/lifelong/rounds.csv: round 0 and every round's data, times and MORE-N figures. It depends
+    # on the last round (lifelong.last), which depends on every earlier one.
+    cmd: >-
+      python -m pipelines.lifelong_rounds table.last=${lifelong.last}
+      evaluate.planner.budget=${lifelong.eval_budget} evaluate.trials=${lifelong.eval_trials}
+    params:
+      - lifelong.last
+      - lifelong.eval_budget
+      - lifelong.eval_trials
+    deps:
+      - runs/lifelong/round-${lifelong.last}/round.json
+      - runs/lifelong/round-${lifelong.last}/eval/episodes.csv
+      - runs/push_data
+      - runs/push_data.stats.json
+      - runs/train_ppn/stage1/metrics.csv
+      - runs/train_ppn/stage2/metrics.csv
+      - runs/evaluate/hard/more-${lifelong.eval_budget}/episodes.csv
+      - more/lifelong.py
+      - more/metrics.py
+      - pipelines/lifelong.py
+      - pipelines/lifelong_rounds.py
+      - conf/lifelong.yaml
+    outs:
+      - runs/lifelong/rounds.csv:
+          cache: false
+
   real_eval:
     # The robot stage on the simulated reality: MORE-10, MCTS-10 and the PPN through the robot
     # interface, planning on perceived poses (Table III).
@@ -383,6 +495,8 @@ stages:
         - more/scenes.py
         - more/planning.py
         - more/planner.py
+        - more/planning_pool.py
+        - more/fanout.py
         - more/episode.py
         - more/evaluation.py
         - more/metrics.py
@@ -416,6 +530,7 @@ stages:
       - runs/evaluate
       - runs/ablation.csv
       - runs/real_eval
+      - runs/lifelong/rounds.csv
       - runs/train_ppn/stage2/model.pt
       - runs/demo
       - runs/push_data

@@ -41,4 +41,20 @@ real_eval:
   trials: 1
 demo:
   budget: 10
+lifelong:
+  arrangements: 8
+  switches: '[0,1,2]'
+  trials: 1
+  budget: 50
+  workers: 2
+  epochs: 1
+  eval_budget: 10
+  limit: 0
+  eval_trials: 1
+  rounds:
+    '1':
+      prev: runs/train_ppn/stage2
+      data: '[runs/push_data]'
+      last_data: runs/push_data
+  last: 1
 seed: 0

@@ -6,6 +6,7 @@ defaults:
   - grasp@grasp.planning: analytic
   - planner: mcts
   - cases: train_generated
+  - ray: local          # used with executor=ray: ray=cluster (address auto) or ray.address=ray://<head>:10001
   - _self_
 
 planner:
@@ -17,7 +18,10 @@ planner:
 switches: [0, 1, 2, 3, 4]   # object k becomes the target (k beyond an arrangement's objects: skipped)
 trials: 1             # episodes per (arrangement, switch); the paper ran 5
 seed: 0
-workers: 2            # worker processes, one execution + one planning PyBullet client each
+workers: 2            # workers, one execution + one planning PyBullet client each
+executor: local       # local (spawned processes; workers=1: this process) | ray (one Ray actor per worker)
+# executor, workers and ray say where shards run, not how: they stay out of the dataset's settings,
+# so a folder collected locally can be extended on Ray (and the other way round).
 max_actions: 15
 grasp_threshold: 0.8
 out: runs/push_data

@@ -5,6 +5,7 @@ defaults:
   - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
   - cases: hard
+  - ray: local          # used with executor=ray: ray=cluster (address auto) or ray.address=ray://<head>:10001
   - _self_
 
 trials: 5
@@ -14,6 +15,11 @@ max_actions: 15       # action cap per trial (the reference has none)
 grasp_threshold: 0.8  # execute a grasp above this score
 record: first         # rerun recordings: first (trial of each case) | all | none (false = none)
 out: runs/evaluate/${planner.name}-${planner.budget}
+# Fan-out of the (case, trial) items (more.fanout). Keep workers: 1 for every reported figure: time
+# per case is only measured right one trial at a time with nothing else on the machine. More workers
+# (each with its own worlds and planner copy) give the same rows but the time columns, faster.
+workers: 1
+executor: local       # local (spawned processes) | ray (one Ray actor per worker)
 
 hydra:
   run:

@@ -18,6 +18,7 @@ table2:
   budget: 50
 ablation: runs/ablation.csv
 real_eval: runs/real_eval        # Table III: the robot stage's runs (<planner>-<budget>/)
+lifelong: runs/lifelong/rounds.csv   # the lifelong rounds (lifelong_rounds stage)
 push_data: runs/push_data
 ppn: runs/train_ppn/stage2
 ppn_stage1: runs/train_ppn/stage1

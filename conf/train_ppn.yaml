@@ -6,7 +6,7 @@ defaults:
   - train: ppn_stage1
   - _self_
 
-data: runs/push_data
+data: runs/push_data   # a dataset folder, or a list of folders trained on as one union
 out: runs/train_ppn/stage1
 
 hydra:

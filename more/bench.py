@@ -2,7 +2,8 @@
 
 Prints one ``name: value unit`` line per benchmark, the median over >= 50 repetitions, on the
 paper-case scenes (generated scenes when ``../shared`` is absent); ``mcts50_decision_s`` on the
-generated adversarial suite. Progress goes to stderr.
+generated adversarial suite, and ``parallel_speedup_2w`` (serial / 2-worker MCTS-50 decision time)
+on the same decisions. Progress goes to stderr.
 """
 
 from __future__ import annotations
@@ -86,21 +87,48 @@ def bench_grasp_check(world: World, cases: list[Case]) -> float:
     return _median_ms([_timed(lambda obs=obs: grasp.evaluate(obs)) for _, obs in _cycle(world, cases, REPS)])
 
 
-def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
+_DECISIONS: dict[int, list[float]] = {}
+"""MCTS-50 decision seconds by worker count (1 and 2), measured once per process."""
+
+
+def _mcts50_decisions(world: World, workers: int) -> list[float]:
     """One MCTS-50 decision (seconds) from the start state of each generated adversarial case, for
-    three rollout seeds: 66 decisions."""
-    suite = generated_cases(0, 22, 0, str(SUITE_DIR))
-    planner = TreePlanner(budget=50)
-    grasp = AnalyticGrasp()
-    out = []
-    with World(world.config) as planning:
-        for seed in range(3):
-            for case in suite:
-                world.load(case)
-                planning.load(case)
-                model = PlanningModel(planning, grasp, np.random.default_rng(seed))
-                out.append(_timed(lambda m=model, s=seed: planner.plan(m, world.snapshot(), np.random.default_rng(s))))
-    return statistics.median(out)
+    three rollout seeds: 66 decisions, serial and with 2 planning workers in turn, so that both see
+    the same machine (this VM's speed drifts by 20 % within minutes). The workers start before the
+    first decision is timed (once per run)."""
+    if workers not in _DECISIONS:
+        suite = generated_cases(0, 22, 0, str(SUITE_DIR))
+        planners = {1: TreePlanner(budget=50), 2: TreePlanner(budget=50, workers=2)}
+        grasp = AnalyticGrasp()
+        out: dict[int, list[float]] = {1: [], 2: []}
+        with World(world.config) as planning:
+            planners[2]._pool_for(PlanningModel(planning, grasp, np.random.default_rng(0)))
+            for seed in range(3):
+                for case in suite:
+                    world.load(case)
+                    planning.load(case)
+                    for w, planner in planners.items():
+                        model = PlanningModel(planning, grasp, np.random.default_rng(seed))
+                        out[w].append(_timed(lambda m=model, p=planner, s=seed: p.plan(m, world.snapshot(),
+                                                                                        np.random.default_rng(s))))
+        planners[2].close()
+        _DECISIONS.update(out)
+    return _DECISIONS[workers]
+
+
+def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
+    """Median serial MCTS-50 decision, seconds (``_mcts50_decisions``)."""
+    return statistics.median(_mcts50_decisions(world, 1))
+
+
+def bench_parallel_speedup_2w(world: World, cases: list[Case]) -> float:
+    """Decision throughput of MCTS-50 with ``planner.workers=2`` over the serial search: the same 66
+    decisions' total serial seconds / total 2-worker seconds (the searches differ in their random
+    rollouts and candidate orders, so they are compared over the suite, not decision by decision)."""
+    serial, parallel = _mcts50_decisions(world, 1), _mcts50_decisions(world, 2)
+    print(f"[bench] MCTS-50 decision: serial median {statistics.median(serial):.2f} s, 2 workers "
+          f"{statistics.median(parallel):.2f} s", file=sys.stderr, flush=True)
+    return sum(serial) / sum(parallel)
 
 
 def _bench_gpn(name: str, world: World, cases: list[Case], reps: int) -> float:
@@ -169,7 +197,9 @@ BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
     "ppn_state_ms": bench_ppn_state,
     "ppn_paper_state_ms": bench_ppn_paper_state,
     "mcts50_decision_s": bench_mcts50_decision,
+    "parallel_speedup_2w": bench_parallel_speedup_2w,
 }
+UNITS = {"parallel_speedup_2w": "x"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -182,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
         for name in args.only or list(BENCHES):
             print(f"[bench] {name} on {len(cases)} scenes ...", file=sys.stderr, flush=True)
             value = BENCHES[name](world, cases)
-            print(f"{name}: {value:.3f} {name.rsplit('_', 1)[1]}", flush=True)
+            print(f"{name}: {value:.3f} {UNITS.get(name, name.rsplit('_', 1)[1])}", flush=True)
     finally:
         world.close()
     return 0

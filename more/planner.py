@@ -14,6 +14,7 @@ import numpy as np
 
 from more.actions import sample_pushes
 from more.planning import PlanningModel
+from more.planning_pool import SimulationPool, WorkerSpec
 from more.search import SearchConfig, SearchResult, search
 from more.search.types import Node, Prior, SearchStats, Step
 from more.sim.observation import Observation
@@ -41,21 +42,47 @@ class TreePlanner:
         budget: N_max iterations per decision.
         search: the rest of the search settings (``budget`` here overrides ``search.budget``).
         prior: action prior; None = uniform (plain MCTS).
+        workers: planning processes; > 1 searches in parallel (``more.search.mcts``) with a
+            ``SimulationPool`` started at the first decision and kept until ``close``.
     """
 
     name: str = "mcts"
     budget: int = 50
     search: SearchConfig = field(default_factory=SearchConfig)
     prior: Prior | None = None
+    workers: int = 1
 
     def __post_init__(self) -> None:
         if self.search.budget != self.budget:
             self.search = replace(self.search, budget=int(self.budget))
+        if int(self.workers) < 1:
+            raise ValueError(f"planner.workers must be >= 1, got {self.workers}")
+        self._pool: SimulationPool | None = None
 
     def plan(self, model: PlanningModel, snapshot: Snapshot, rng: np.random.Generator,
              observation: Observation | None = None) -> SearchResult:
         """Search from ``snapshot`` (re-observed in the planning world); ``rng`` drives random rollouts."""
+        if self.workers > 1 and model.pool is None:
+            model.pool = self._pool_for(model)
         return search(model, model.root(snapshot), self.search, rng, self.prior)
+
+    def _pool_for(self, model: PlanningModel) -> SimulationPool:
+        spec = WorkerSpec(model.world.config, model.grasp, model.sampler, model.terminal_threshold)
+        if self._pool is None or self._pool.spec != spec:  # evaluators compare by identity: one per run
+            self.close()
+            self._pool = SimulationPool(spec, int(self.workers))
+        return self._pool
+
+    def close(self) -> None:
+        """Stop the planning workers (a no-op when serial)."""
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_pool"] = None  # processes stay with their owner; a copy starts its own
+        return state
 
 
 @dataclass

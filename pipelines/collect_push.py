@@ -1,5 +1,8 @@
 """Collect PPN training data with MCTS: ``python -m pipelines.collect_push [cases=paper_train] [workers=2]``.
 
+    python -m pipelines.collect_push executor=ray workers=2              # a local Ray instance
+    python -m pipelines.collect_push executor=ray ray=cluster workers=64 # a running Ray cluster
+
 Resumable: complete shards are kept, the missing ones are played again from their seeds.
 """
 
@@ -25,13 +28,14 @@ def main(cfg: DictConfig) -> None:
                           EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
     specs = shard_specs(instantiate(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
     settings = OmegaConf.to_container(cfg, resolve=True)
-    for key in ("out", "stats", "workers", "hydra", "cases", "switches", "trials"):  # how a shard is played, not which
-        settings.pop(key, None)
-    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings, stats=cfg.stats)
+    for key in ("out", "stats", "workers", "executor", "ray", "hydra", "cases", "switches", "trials"):
+        settings.pop(key, None)  # settings say how a shard is played: not which shards, nor where
+    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings, stats=cfg.stats,
+                  executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))
     run = out["run"]
     print(f"{out['shards']} shards, {out['decisions']} trees, {out['records']} transitions -> {cfg.out}; "
           f"this run: {run['shards']} shards, {run['records']} transitions in {run['seconds']:.0f} s "
-          f"({run['transitions_per_min']} per min, {run['workers']} workers)")
+          f"({run['transitions_per_min']} per min, {run['workers']} workers, {run['executor']})")
 
 
 if __name__ == "__main__":

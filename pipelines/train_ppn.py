@@ -2,6 +2,7 @@
 
     python -m pipelines.train_ppn                                          # stage 1
     python -m pipelines.train_ppn train=ppn_stage2 out=runs/train_ppn/stage2  # stage 2 from stage 1
+    python -m pipelines.train_ppn 'data=[runs/push_data,runs/lifelong/round-1/data]'  # a union of folders
 
 Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, metrics.json/csv.
 """
@@ -22,7 +23,8 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 def main(cfg: DictConfig) -> None:
     settings = OmegaConf.to_container(cfg.train, resolve=True)
     config = PPNTrainConfig(model=cfg.model.name, model_kwargs=dict(cfg.model.kwargs), **settings)
-    final = train(cfg.data, cfg.out, config)
+    data = list(cfg.data) if OmegaConf.is_list(cfg.data) else cfg.data
+    final = train(data, cfg.out, config)
     print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in final.items()))
 
 

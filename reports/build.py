@@ -2,7 +2,7 @@
 
 Writes into ``out``: ``REPORT.md`` (tables with the paper's rows next to ours, the issue's targets,
 provenance, links to every figure), ``table1.md``, ``table2.md``, ``table3.md`` (once the robot
-stage has runs), ``ablation.md`` and the figures
+stage has runs), ``ablation.md``, ``lifelong.md`` (once the lifelong rounds ran) and the figures
 ``fig_actions_per_case.png``, ``fig_time_per_case.png``, ``fig_ablation.png``, ``fig_ppn_io.png``,
 ``fig_tree.png``, ``fig_ppn_labels.png``. Nothing is rerun except one search for the tree figure
 and one PPN forward for the PPN figure.
@@ -25,7 +25,17 @@ from omegaconf import DictConfig
 from more.results import find_runs
 from more.scenes import build_cases
 from reports import fig_ablation, fig_per_case, fig_ppn_io, fig_ppn_labels, fig_tree, paper
-from reports.tables import frame_markdown, markdown, must_reach, real_checks, real_table, results_table, table_runs
+from reports.tables import (
+    frame_markdown,
+    lifelong_markdown,
+    lifelong_table,
+    markdown,
+    must_reach,
+    real_checks,
+    real_table,
+    results_table,
+    table_runs,
+)
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -58,6 +68,7 @@ def build(cfg: DictConfig) -> Path:
     md += _real_section(Path(cfg.real_eval), evaluate / cfg.table1.suite, out)
     md += _targets(evaluate / cfg.table1.suite)
     md += _ablation(Path(cfg.ablation), out)
+    md += _lifelong(Path(cfg.lifelong), out)
     md += _networks(cfg, out)
     report = out / "REPORT.md"
     report.write_text("\n".join(md))
@@ -121,6 +132,19 @@ def _ablation(path: Path, out: Path) -> list[str]:
     quoted = ", ".join(f"{k} {a} actions / {t:.0f} s" for k, (a, t) in paper.ABLATION_TEXT.items())
     return ["## Ablation (paper Fig. bar-num-time)\n", text + "\n", f"Paper (22 hard cases): {quoted}.\n",
             "![ablation](fig_ablation.png)\n"]
+
+
+def _lifelong(path: Path, out: Path) -> list[str]:
+    head = "## Lifelong rounds (the interleaving loop)\n"
+    if not path.is_file():
+        return [head, f"*Placeholder:* `{path}` not found (the `lifelong@<round>` and `lifelong_rounds` stages).\n"]
+    text = lifelong_markdown(lifelong_table(pd.read_csv(path)))
+    (out / "lifelong.md").write_text(text)
+    return [head, "Round 0: MCTS collects the training trees (`collect_push`), the PPN trains in two stages "
+            "(`train_ppn`), the main evaluation gives its MORE figures on the rounds' cases. Round k: MORE with "
+            "round k-1's PPN collects trees on new training arrangements, round k-1's PPN fine-tunes on every "
+            "round's data, MORE with the new PPN is evaluated. Collect and train: wall seconds of the "
+            "collection and of the training epochs.\n", text]
 
 
 def _networks(cfg: DictConfig, out: Path) -> list[str]:

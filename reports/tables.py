@@ -127,3 +127,30 @@ def real_checks(real_dir: Path, sim_dir: Path) -> list[tuple[str, bool | None, s
                     f"frames; shapes {s['shape_accuracy']:.1%} right; {s['missed_per_frame']:.2f} missed and "
                     f"{s['spurious_per_frame']:.2f} spurious blocks per frame"))
     return out
+
+
+def lifelong_table(rounds: pd.DataFrame) -> pd.DataFrame:
+    """The lifelong rounds (``runs/lifelong/rounds.csv``, ``more.lifelong``) with each round's change
+    against round 0 (or the first row): ``actions_vs_0`` (difference in actions per case) and
+    ``time_vs_0`` (ratio of time per case)."""
+    t = rounds.sort_values("round").reset_index(drop=True).copy()
+    first = t.iloc[0]
+    t["actions_vs_0"] = t["actions_per_case"] - first["actions_per_case"]
+    t["time_vs_0"] = t["time_s"] / first["time_s"]
+    return t
+
+
+def lifelong_markdown(table: pd.DataFrame) -> str:
+    """``lifelong_table`` as a GitHub table."""
+    head = ("| round | collected by | arrangements | new transitions | total transitions | collect | train | "
+            "evaluated | actions | vs round 0 | time | vs round 0 | completion | grasp success |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    lines = [head]
+    for r in table.itertuples():
+        evaluated = "-" if not isinstance(r.eval, str) else f"{r.eval}, {int(r.cases)} x {int(r.trials)}"
+        lines.append(f"| {int(r.round)} | {r.planner_collect} | {int(r.arrangements)} | {int(r.new_transitions)} | "
+                     f"{int(r.total_transitions)} | {_num(r.collect_s, '{:.0f} s')} | {_num(r.train_s, '{:.0f} s')} | "
+                     f"{evaluated} | {_num(r.actions_per_case, '{:.2f}')} | {_num(r.actions_vs_0, '{:+.2f}')} | "
+                     f"{_num(r.time_s, '{:.2f} s')} | {_num(r.time_vs_0, '{:.2f} x')} | "
+                     f"{_num(r.completion, '{:.1%}')} | {_num(r.grasp_success, '{:.1%}')} |")
+    return "\n".join(lines) + "\n"

@@ -1,7 +1,8 @@
 """The DVC pipeline: params.yaml is conf/pipeline.yaml composed (what `dvc exp run` would write),
-every stage command composes with its entry point's Hydra config, the profiles scale as documented,
-and the tiny profile runs the whole pipeline (`dvc exp run -S profile=tiny`) in a temporary copy,
-producing the report and every figure, with `dvc status` clean right after."""
+every stage command composes with its entry point's Hydra config, the profiles scale as documented
+(the lifelong rounds chained), and the tiny profile runs the whole pipeline (`dvc exp run -S
+profile=tiny`) in a temporary copy, producing the report and every figure, with `dvc status` clean
+right after."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 from hydra import compose, initialize_config_dir
@@ -20,7 +22,7 @@ from omegaconf import OmegaConf
 from pipelines.params import compose_params
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIG_OF = {"pipelines.ablate": "ablate", "reports.build": "report"}
+CONFIG_OF = {"pipelines.ablate": "ablate", "reports.build": "report", "pipelines.lifelong_rounds": "lifelong"}
 FIGURES = ("fig_actions_per_case.png", "fig_time_per_case.png", "fig_ablation.png", "fig_ppn_io.png",
            "fig_tree.png", "fig_ppn_labels.png")
 
@@ -45,6 +47,20 @@ def test_profiles_scale_as_documented():
     assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
     assert (default["real_eval"]["cases"], default["real_eval"]["trials"], full["real_eval"]["trials"]) == (6, 1, 5)
     assert tiny["real_eval"]["cases"] < default["real_eval"]["cases"]
+    lifelong = [p["lifelong"] for p in (tiny, default, full, paper)]
+    assert [len(ll["rounds"]) for ll in lifelong] == [1, 1, 3, 3] and [ll["last"] for ll in lifelong] == [1, 1, 3, 3]
+    assert tiny["lifelong"]["arrangements"] == 1 and tiny["lifelong"]["limit"] == 1
+    assert 6 <= default["lifelong"]["arrangements"] <= 10 and default["lifelong"]["epochs"] == 1
+    assert default["lifelong"]["limit"] == 0 and paper["lifelong"]["arrangements"] > default["lifelong"]["arrangements"]
+    for p in (tiny, default, full, paper):
+        ll = p["lifelong"]
+        assert ll["eval_budget"] in p["evaluate"]["budgets"]  # round 0's row: the main evaluation of MORE-N
+        assert sorted(ll["rounds"], key=int) == [str(k) for k in range(1, ll["last"] + 1)]
+        for k, item in ll["rounds"].items():  # each round from the one before, on every dataset so far
+            k = int(k)
+            data = ["runs/push_data"] + [f"runs/lifelong/round-{j}/data" for j in range(1, k)]
+            assert item["prev"] == ("runs/train_ppn/stage2" if k == 1 else f"runs/lifelong/round-{k - 1}/ppn")
+            assert item["data"] == "[" + ",".join(data) + "]" and item["last_data"] == data[-1]
 
 
 def _stage_commands() -> dict[str, list[str]]:
@@ -59,7 +75,7 @@ def test_every_stage_command_composes_with_its_config():
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
                 "ablate_train@0.25", "ablate_more@0.25-10", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
-                "real_eval@ppn-0"}
+                "real_eval@ppn-0", "lifelong@1", "lifelong_rounds"}
     assert expected <= set(commands)
     composed = 0
     for name, cmds in commands.items():
@@ -74,6 +90,15 @@ def test_every_stage_command_composes_with_its_config():
             composed += 1
             if name.startswith("evaluate_more@hard-50"):
                 assert cfg.planner.name == "more" and cfg.planner.budget == 50 and cfg.out.endswith("hard/more-50")
+            if name == "lifelong@1":
+                assert (cfg.round, cfg.prev, list(cfg.data)) == (1, "runs/train_ppn/stage2", ["runs/push_data"])
+                assert cfg.out == "runs/lifelong/round-1"
+                assert cfg.collect.planner.name == "more" and cfg.collect.planner.budget == 50
+                assert cfg.collect.planner.prior.model_dir == "runs/train_ppn/stage2" and cfg.collect.base == 30
+                assert cfg.evaluate.planner.budget == 10 and cfg.evaluate.planner.prior.model_dir == cfg.out + "/ppn"
+            if name == "lifelong_rounds":
+                assert cfg.table.last == 1 and cfg.table.out == "runs/lifelong/rounds.csv"
+                assert cfg.round0.eval == "runs/evaluate/hard/more-10"
             if name == "real_eval@mcts-10":
                 assert cfg.planner.name == "mcts" and cfg.planner.budget == 10 and cfg.limit == 6
                 assert cfg.robot._target_.endswith("SimRealRobot") and cfg.out == "runs/real_eval/mcts-10"
@@ -120,10 +145,20 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
     table3 = (out / "table3.md").read_text()  # the robot stage fed Table III
     assert "| ours | MORE-10 |" in table3 and "| ours | PPN |" in table3 and "| paper | MCTS-10 | 3.67" in table3
     assert "MORE-10 completes all cases" in report
+    round1 = project / "runs" / "lifelong" / "round-1"  # the lifelong round: data, fine-tuned PPN, evaluation
+    assert len(list((round1 / "data").glob("train-004-s*"))) == 2 and (round1 / "ppn" / "model.pt").is_file()
+    assert len(pd.read_csv(round1 / "eval" / "episodes.csv")) == 1
+    rounds = pd.read_csv(project / "runs" / "lifelong" / "rounds.csv")
+    assert list(rounds["round"]) == [0, 1] and list(rounds["planner_collect"]) == ["MCTS-20", "MORE-10"]
+    assert rounds["total_transitions"].iloc[1] == rounds["new_transitions"].sum()
+    assert (rounds["cases"] == 1).all() and (rounds["eval"] == "MORE-3").all()
+    assert "## Lifelong rounds" in report and "| 1 | MORE-10 | 1 |" in report and "| 0 | MCTS-20 | 4 |" in report
+    assert (out / "lifelong.md").is_file()
     status = dvc("status")
     assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
     metrics = dvc("metrics", "show")
     assert metrics.returncode == 0 and "runs/evaluate/hard/more-6/summary.json" in metrics.stdout
     assert "runs/real_eval/more-10/perception.json" in metrics.stdout
+    assert "runs/lifelong/round-1/eval/summary.json" in metrics.stdout
     plots = dvc("plots", "show", "-o", str(tmp_path / "plots"))
     assert plots.returncode == 0 and (tmp_path / "plots" / "index.html").is_file(), plots.stderr

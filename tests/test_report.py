@@ -14,7 +14,7 @@ from hydra import compose, initialize_config_dir
 from more.results import ablation_table, find_runs, paired_difference, pick
 from reports import paper
 from reports.build import build
-from reports.tables import markdown, must_reach, results_table, table_runs
+from reports.tables import lifelong_markdown, lifelong_table, markdown, must_reach, results_table, table_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -113,7 +113,8 @@ def test_report_folder_from_hand_made_runs(hard, tmp_path):
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("report", overrides=[f"evaluate={hard.parent}", f"ablation={ablation}", f"out={out}",
                                            f"ppn={tmp_path / 'none'}", f"push_data={tmp_path / 'none'}",
-                                           f"params={tmp_path / 'none.yaml'}", f"real_eval={tmp_path / 'none'}"])
+                                           f"params={tmp_path / 'none.yaml'}", f"real_eval={tmp_path / 'none'}",
+                                           f"lifelong={tmp_path / 'none.csv'}"])
     report = build(cfg).read_text()
     for name in ("fig_actions_per_case.png", "fig_time_per_case.png", "fig_ablation.png", "table1.md",
                  "table2.md", "ablation.md"):
@@ -122,3 +123,42 @@ def test_report_folder_from_hand_made_runs(hard, tmp_path):
     assert "| ours | MCTS-50 | 1.00 | 0.50 s |" in (out / "table2.md").read_text()
     assert "go-PGN (quoted) | 2.77 | - | 99.0% | 90.0%" in report
     assert "Table III: the robot stage" in report and "No robot-stage runs" in report
+    assert "## Lifelong rounds" in report and "*Placeholder:*" in report and not (out / "lifelong.md").exists()
+
+
+def _rounds_csv(path: Path) -> Path:
+    rows = [  # round 0: MCTS data; rounds 1, 2: MORE data, one without an evaluated case solved
+        dict(round=0, planner_collect="MCTS-300", arrangements=30, new_transitions=7000, total_transitions=7000,
+             train_s=250.0, collect_s=400.0, actions_per_case=3.2, time_s=2.0, completion=0.9, grasp_success=0.95,
+             eval="MORE-10", cases=22, trials=1, cases_unsolved=1),
+        dict(round=2, planner_collect="MORE-50", arrangements=10, new_transitions=300, total_transitions=7700,
+             train_s=60.0, collect_s=30.0, actions_per_case=float("nan"), time_s=3.0, completion=0.0,
+             grasp_success=float("nan"), eval="MORE-10", cases=22, trials=1, cases_unsolved=22),
+        dict(round=1, planner_collect="MORE-50", arrangements=10, new_transitions=400, total_transitions=7400,
+             train_s=55.0, collect_s=25.0, actions_per_case=2.9, time_s=1.5, completion=1.0, grasp_success=1.0,
+             eval="MORE-10", cases=22, trials=1, cases_unsolved=0)]
+    pd.DataFrame(rows).to_csv(path, index=False)
+    return path
+
+
+def test_lifelong_table_is_recomputed_from_rounds_csv(hard, tmp_path):
+    rounds = _rounds_csv(tmp_path / "rounds.csv")
+    table = lifelong_table(pd.read_csv(rounds))
+    assert list(table["round"]) == [0, 1, 2]
+    assert list(table["actions_vs_0"].round(9)[:2]) == [0.0, -0.3] and math.isnan(table["actions_vs_0"].iloc[2])
+    assert list(table["time_vs_0"]) == [1.0, 0.75, 1.5]
+    text = lifelong_markdown(table)
+    assert ("| 1 | MORE-50 | 10 | 400 | 7400 | 25 s | 55 s | MORE-10, 22 x 1 | 2.90 | -0.30 | 1.50 s | 0.75 x | "
+            "100.0% | 100.0% |") in text
+    assert "| 0 | MCTS-300 | 30 | 7000 | 7000 | 400 s | 250 s | MORE-10, 22 x 1 | 3.20 | +0.00 | 2.00 s | 1.00 x |" \
+        in text
+    assert "| 2 | MORE-50 | 10 | 300 | 7700 | 30 s | 60 s | MORE-10, 22 x 1 | - | - | 3.00 s | 1.50 x | 0.0% | - |" \
+        in text
+    out = tmp_path / "out"
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("report", overrides=[f"evaluate={hard.parent}", f"ablation={tmp_path / 'none.csv'}",
+                                           f"out={out}", f"ppn={tmp_path / 'none'}", f"push_data={tmp_path / 'none'}",
+                                           f"params={tmp_path / 'none.yaml'}", f"real_eval={tmp_path / 'none'}",
+                                           f"lifelong={rounds}"])
+    report = build(cfg).read_text()
+    assert (out / "lifelong.md").read_text() == text and text in report and "*Placeholder:*" not in report

@@ -2,6 +2,7 @@
 _target_: more.planner.TreePlanner
 name: mcts
 budget: 50            # N_max iterations per decision
+workers: 1            # planning processes: > 1 searches in parallel (one PyBullet world each, started once per run)
 search:
   _target_: more.search.SearchConfig
   max_depth: 4        # pushes per branch

@@ -4,6 +4,7 @@
 _target_: more.planner.TreePlanner
 name: more
 budget: 10            # N_max iterations per decision (the paper's MORE-10/20/50)
+workers: 1            # planning processes: > 1 searches in parallel (one PyBullet world each, started once per run)
 search:
   _target_: more.search.SearchConfig
   max_depth: 2        # pushes per branch: the reference code's 2 produced the paper's numbers (paper text: 3)

@@ -36,3 +36,17 @@ real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PP
   trials: 1             # paper: 3 per case
 demo:
   budget: 10
+lifelong:               # the interleaving loop after round 0 (collect_push + train_ppn): pipelines/lifelong.py
+  arrangements: 8       # new training arrangements per round (after collect_push's), x switches x trials shards
+  switches: "[0,1,2]"   # 24 shards: ~50 s of MORE-50 on 2 workers (the whole round ~2.5 min)
+  trials: 1
+  budget: 50            # MORE-N collecting (early stop after 50 iterations)
+  workers: 2
+  epochs: 1             # fine-tune epochs per round (stage-2 settings) on the union of every round's data
+  eval_budget: 10       # MORE-N on the hard suite after each round (keep it in evaluate.budgets: round 0's row)
+  limit: 0              # first N hard cases (0: all 22)
+  eval_trials: 1
+  rounds:               # dvc.yaml's lifelong@<round>: the previous PPN, the datasets so far (a Hydra list
+                        # as text), the last of them (the stage's data dependency)
+    "1": {prev: runs/train_ppn/stage2, data: "[runs/push_data]", last_data: runs/push_data}
+  last: 1               # the last round (rounds.csv's rows: 0..last)

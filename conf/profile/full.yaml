@@ -16,3 +16,12 @@ ablate:
   depth_budgets: [10, 20, 50]
 real_eval:
   trials: 5
+lifelong:               # three rounds, each evaluated with 5 trials
+  eval_trials: 5
+  rounds:
+    "1": {prev: runs/train_ppn/stage2, data: "[runs/push_data]", last_data: runs/push_data}
+    "2": {prev: runs/lifelong/round-1/ppn, data: "[runs/push_data,runs/lifelong/round-1/data]",
+        last_data: runs/lifelong/round-1/data}
+    "3": {prev: runs/lifelong/round-2/ppn, data: "[runs/push_data,runs/lifelong/round-1/data,runs/lifelong/round-2/data]",
+        last_data: runs/lifelong/round-2/data}
+  last: 3

@@ -29,3 +29,17 @@ ablate:
   depth_budgets: [10, 20, 50]
 real_eval:
   trials: 5
+lifelong:               # three rounds of 21 new arrangements (a third of round 0's 63) x 5 switches x 5 trials
+  arrangements: 21
+  switches: "[0,1,2,3,4]"
+  trials: 5
+  workers: 8
+  epochs: 5
+  eval_trials: 5
+  rounds:
+    "1": {prev: runs/train_ppn/stage2, data: "[runs/push_data]", last_data: runs/push_data}
+    "2": {prev: runs/lifelong/round-1/ppn, data: "[runs/push_data,runs/lifelong/round-1/data]",
+        last_data: runs/lifelong/round-1/data}
+    "3": {prev: runs/lifelong/round-2/ppn, data: "[runs/push_data,runs/lifelong/round-1/data,runs/lifelong/round-2/data]",
+        last_data: runs/lifelong/round-2/data}
+  last: 3

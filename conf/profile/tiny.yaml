@@ -26,3 +26,9 @@ ablate:
   depth_budgets: [3]
 real_eval:
   cases: 1
+lifelong:
+  arrangements: 1
+  switches: "[0,1]"
+  budget: 10
+  eval_budget: 3        # an evaluated budget (round 0's row)
+  limit: 1

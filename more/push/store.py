@@ -20,6 +20,7 @@ no timings, so the same collection gives the same manifest.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import shutil
@@ -89,20 +90,34 @@ class ShardWriter:
         frame = pd.DataFrame(self.records, columns=list(RECORD_COLUMNS))
         return frame.astype(_DTYPES)
 
-    def write(self, path: Path, meta: dict) -> None:
-        """Atomically create shard folder ``path`` (a temporary sibling, then a rename)."""
-        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
+    def files(self, meta: dict) -> dict[str, bytes]:
+        """The shard's files as bytes, so a worker on another machine can hand them to the process
+        that owns the dataset folder (``write_shard_files``)."""
         empty = np.zeros((0, 224, 224), np.uint8)
-        self.table().to_parquet(tmp / "records.parquet", index=False)
-        np.savez_compressed(tmp / "images.npz", target=np.stack(self.targets) if self.targets else empty,
+        records, images = io.BytesIO(), io.BytesIO()
+        self.table().to_parquet(records, index=False)
+        np.savez_compressed(images, target=np.stack(self.targets) if self.targets else empty,
                             objects=np.stack(self.objects) if self.objects else empty)
         full = {**meta, "decisions": self.decisions, "records": len(self.records), "images": len(self.objects)}
-        (tmp / "meta.json").write_text(json.dumps(full, indent=2) + "\n")
-        if path.exists():  # a stale copy (same seed: same content); replace it whole
-            shutil.rmtree(path)
-        os.rename(tmp, path)
+        return {"records.parquet": records.getvalue(), "images.npz": images.getvalue(),
+                "meta.json": (json.dumps(full, indent=2) + "\n").encode()}
+
+    def write(self, path: Path, meta: dict) -> None:
+        """Atomically create shard folder ``path`` (``write_shard_files``)."""
+        write_shard_files(path, self.files(meta))
+
+
+def write_shard_files(path: Path, files: dict[str, bytes]) -> None:
+    """Create shard folder ``path`` holding ``files`` under a temporary sibling name, then rename it,
+    so a killed writer leaves whole shards only."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    for name, data in files.items():
+        (tmp / name).write_bytes(data)
+    if path.exists():  # a stale copy (same seed: same content); replace it whole
+        shutil.rmtree(path)
+    os.rename(tmp, path)
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from math import comb
 from pathlib import Path
@@ -84,18 +85,23 @@ class PushData:
     objects: np.ndarray
 
     @classmethod
-    def load(cls, folder: str | Path) -> PushData:
+    def load(cls, folder: str | Path | Sequence[str | Path]) -> PushData:
+        """One dataset folder, or the union of several (the lifelong loop's rounds, ``more.lifelong``):
+        with more than one, ``shard`` is ``<folder>/<shard name>`` so shards of different folders
+        never merge, while ``arrangement`` keeps its name (the split stays by arrangement)."""
+        folders = data_folders(folder)
         frames, targets, objects, offset = [], [], [], 0
-        for shard in iter_shards(folder):
-            r = shard.records.copy()
-            r["parent"] += offset
-            r["child"] += offset
-            r["shard"] = shard.name
-            r["arrangement"] = shard.meta["arrangement"]
-            frames.append(r)
-            targets.append(shard.target)
-            objects.append(shard.objects)
-            offset += len(shard.objects)
+        for f in folders:
+            for shard in iter_shards(f):
+                r = shard.records.copy()
+                r["parent"] += offset
+                r["child"] += offset
+                r["shard"] = f"{Path(f).as_posix()}/{shard.name}" if len(folders) > 1 else shard.name
+                r["arrangement"] = shard.meta["arrangement"]
+                frames.append(r)
+                targets.append(shard.target)
+                objects.append(shard.objects)
+                offset += len(shard.objects)
         records = pd.concat(frames, ignore_index=True)
         records["root"] = records["shard"] + "/" + records["decision"].astype(str)
         return cls(records, np.concatenate(targets), np.concatenate(objects))
@@ -128,6 +134,18 @@ class PushData:
             ts.append(np.ascontiguousarray(t))
             ws.append(np.ascontiguousarray(w))
         return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws))
+
+
+def data_folders(data: str | Path | Sequence[str | Path]) -> list[Path]:
+    """``data`` as a list of dataset folders (one folder, or a list of them); ``DatasetError`` when
+    empty or when a folder is named twice (its records would count double)."""
+    folders = [Path(data)] if isinstance(data, str | Path) else [Path(f) for f in data]
+    if not folders:
+        raise DatasetError("no push dataset folder given")
+    resolved = [f.resolve() for f in folders]
+    if len(set(resolved)) < len(resolved):
+        raise DatasetError(f"{[str(f) for f in folders]}: a dataset folder is named twice")
+    return folders
 
 
 def weighted_loss(out: torch.Tensor, target: torch.Tensor, weight: torch.Tensor, beta: float) -> torch.Tensor:
@@ -179,9 +197,10 @@ def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: fl
     return total / max(len(rows), 1)
 
 
-def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig | None = None,
+def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, config: PPNTrainConfig | None = None,
           progress: bool = True, max_epochs: int | None = None) -> dict:
-    """Train one stage (or resume it) into ``out``; returns the last epoch's metrics. ``max_epochs``
+    """Train one stage (or resume it) into ``out`` on ``data`` (a dataset folder, a list of folders
+    trained on as one union, or loaded data); returns the last epoch's metrics. ``max_epochs``
     caps the epochs run by this call (a time-sliced job: the next call resumes from the checkpoint;
     ``model.pt`` is written only once the stage is complete)."""
     cfg = config or PPNTrainConfig()
@@ -241,4 +260,4 @@ def train(data: str | Path | PushData, out: str | Path, config: PPNTrainConfig |
     return history[-1] if history else {}
 
 
-__all__ = ["PPNTrainConfig", "PushData", "agreement", "random_hit_rate", "train", "weighted_loss"]
+__all__ = ["PPNTrainConfig", "PushData", "agreement", "data_folders", "random_hit_rate", "train", "weighted_loss"]

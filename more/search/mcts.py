@@ -7,17 +7,58 @@ r = 0.2 clip(q, 0, 1) + 1[q > 1]; a rollout's value is the max over its states o
 Deviation from the reference, kept small on purpose: a selection that ends on a terminal node
 without expanding anything (every branch below is exhausted) still counts as an iteration and backs
 up that node's own reward, so the loop always terminates within ``budget``.
+
+Parallel search (``AsyncTransitionModel`` with ``concurrency`` k > 1): the same tree and rules with
+up to k iterations in flight. Each iteration is a generator that yields the transitions it needs;
+the driver submits each one as soon as it is asked for and resumes the iterations strictly in the
+order of their requests (a FIFO): the oldest waits for its answer, is resumed, and its next request
+goes out while the others' are still simulating. Answers that arrive early wait their turn, so the
+tree depends on k and the seed, never on which worker answers first. An in-flight iteration counts on
+its path as a visit that returned 0 (virtual loss: the lowest reward), so the next selections prefer
+other branches; untried actions are claimed when an iteration starts expanding them. When the search
+stops early, every transition still in flight is cancelled: rollouts back up what they reached,
+expansions give their action back to ``untried``. With k = 1 this is exactly the serial search:
+every request is answered before anything else runs.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable
+from collections import deque
+from collections.abc import Generator, Hashable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from more.search.types import Node, Prior, SearchConfig, SearchResult, SearchStats, Step, TransitionModel, UniformPrior
+from more.search.types import (
+    Node,
+    Prior,
+    SearchConfig,
+    SearchResult,
+    SearchStats,
+    Step,
+    Transition,
+    TransitionModel,
+    UniformPrior,
+)
+
+
+class _Truncate(Exception):
+    """Thrown into an in-flight iteration when the search stops before its transition was simulated."""
+
+
+_WAIT = None
+"""What an iteration yields when everything it could select is being expanded by others."""
+
+
+@dataclass(frozen=True)
+class _Request:
+    key: tuple[str, Hashable]
+    transition: Transition
+
+
+_Iteration = Generator[_Request | None, None, Any]
 
 
 @dataclass
@@ -54,13 +95,12 @@ class _Run:
     def child_uid(self, uid: str, action: Hashable) -> str:
         return f"{uid}.{self.originals[uid].index(action)}"
 
-    def simulate(self, uid: str, step: Step, action: Hashable) -> Step | None:
-        """The (cached) transition; None, with the action pruned from the state, when invalid."""
+    def simulate(self, uid: str, step: Step, action: Hashable, expand: bool) -> Generator[_Request, None, Step | None]:
+        """The (cached) transition, asked of the driver when new; None, with the action pruned from
+        the state, when invalid."""
         key = (uid, action)
         if key not in self.steps:
-            self.simulations += 1
-            self.steps[key] = out = self.model.step(step.state, action)
-            self.invalid += not out.valid
+            yield _Request(key, Transition(step.state, action, expand))
         out = self.steps[key]
         if out.valid:
             return out
@@ -69,27 +109,49 @@ class _Run:
             acts.remove(action)
         return None
 
+    def record(self, key: tuple[str, Hashable], out: Step) -> None:
+        self.simulations += 1
+        self.invalid += not out.valid
+        self.steps[key] = out
+
 
 def search(model: TransitionModel, root: Step, config: SearchConfig, rng: np.random.Generator,
            prior: Prior | None = None) -> SearchResult:
-    """Search from ``root`` and return the root action to execute (see the module docstring)."""
+    """Search from ``root`` and return the root action to execute (see the module docstring); a
+    model with ``concurrency`` > 1 and ``submit``/``collect`` (``AsyncTransitionModel``) is searched in parallel."""
     run = _Run(model, prior or UniformPrior(), config, rng)
     tree = Node(step=root, depth=0, uid="r")
     tree.untried = _ordered(run, tree, run.state_actions("r", root))
-    flag = False
-    early = False
-    it = 0
-    for it in range(config.budget):
-        leaf = _select_and_expand(run, tree)
-        value = _rollout(run, leaf)
-        _backpropagate(leaf, value, config.discount)
-        if config.early_stop:
-            stop_level = 2 if not tree.untried else 1
-            hit = leaf.depth == stop_level and leaf.step.graspable and leaf is not tree
-            flag = flag or hit
-            if flag and it > config.early_after:
-                early = True
-                break
+    width = max(1, int(getattr(model, "concurrency", 1)))
+    driver = _Driver(run, tree)
+    flying: deque[_Slot] = deque()  # in the order of their requests
+    tickets: dict[tuple[str, Hashable], Hashable] = {}
+
+    def send(slot: _Slot) -> None:
+        req = slot.request
+        if req is not None and req.key not in run.steps and req.key not in tickets:
+            tickets[req.key] = _submit(model, req.transition)
+        flying.append(slot)
+
+    started = 0
+    while True:
+        while not driver.stopped and started < config.budget and len(flying) < width:
+            started += 1
+            slot = _Slot(_iteration(run, tree))
+            if not driver.advance(slot):
+                send(slot)
+        if not flying:
+            break
+        if driver.stopped:
+            for ticket in tickets.values():
+                _cancel(model, ticket)
+            driver.truncate(list(flying))
+            break
+        slot = flying.popleft()
+        if slot.request is not None and slot.request.key not in run.steps:
+            run.record(slot.request.key, _collect(model, tickets.pop(slot.request.key)))
+        if not driver.advance(slot):
+            send(slot)
     action, value = _final_choice(run, tree)
     path: list[Hashable] = []
     node = tree
@@ -97,9 +159,99 @@ def search(model: TransitionModel, root: Step, config: SearchConfig, rng: np.ran
         node = max(node.children.values(), key=lambda n: n.best_return)
         path.append(node.action)
     nodes = list(tree.iter_nodes())
-    stats = SearchStats(iterations=it + 1, simulations=run.simulations, invalid=run.invalid, nodes=len(nodes),
-                        early_stopped=early, max_depth_reached=max(n.depth for n in nodes))
+    stats = SearchStats(iterations=driver.completed, simulations=run.simulations, invalid=run.invalid,
+                        nodes=len(nodes), early_stopped=driver.early, max_depth_reached=max(n.depth for n in nodes))
     return SearchResult(action, value, tree, stats, tuple(path))
+
+
+def _submit(model: TransitionModel, transition: Transition) -> Hashable:
+    submit = getattr(model, "submit", None)
+    return transition if submit is None else submit(transition)
+
+
+def _collect(model: TransitionModel, ticket: Hashable) -> Step:
+    collect = getattr(model, "collect", None)
+    return model.step(ticket.state, ticket.action) if collect is None else collect(ticket)  # type: ignore[attr-defined]
+
+
+def _cancel(model: TransitionModel, ticket: Hashable) -> None:
+    cancel = getattr(model, "cancel", None)
+    if cancel is not None:
+        cancel(ticket)
+
+
+@dataclass
+class _Slot:
+    """One iteration in flight: its generator and the transition it waits for (None: it waits for
+    the expansions ahead of it)."""
+
+    gen: _Iteration
+    request: _Request | None = None
+
+
+@dataclass
+class _Driver:
+    """Resumes iterations, backs up the finished ones and applies the early-stop rule."""
+
+    run: _Run
+    tree: Node
+    completed: int = 0
+    flag: bool = False
+    early: bool = False
+    stopped: bool = False
+
+    def advance(self, slot: _Slot, throw: BaseException | None = None) -> bool:
+        """Run ``slot`` to its next request; True when its iteration ended (and was backed up)."""
+        try:
+            slot.request = slot.gen.throw(throw) if throw is not None else slot.gen.send(None)
+            return False
+        except StopIteration as end:
+            if end.value is not None:
+                self._finish(*end.value)
+            return True
+
+    def _finish(self, leaf: Node, value: float) -> None:
+        cfg = self.run.config
+        _backpropagate(leaf, value, cfg.discount)
+        self.completed += 1
+        if cfg.early_stop and not self.stopped:
+            # "fully expanded": every root action simulated, not merely claimed by an iteration in flight
+            stop_level = 2 if not self.tree.untried and not self.tree.pending else 1
+            hit = leaf.depth == stop_level and leaf.step.graspable and leaf is not self.tree
+            self.flag = self.flag or hit
+            if self.flag and self.completed - 1 > cfg.early_after:
+                self.early = self.stopped = True
+
+    def truncate(self, flying: list[_Slot]) -> None:
+        """End every in-flight iteration: hand it what is answered already (a transition it shares
+        with an iteration ahead of it), then stop it."""
+        for slot in flying:
+            ended = False
+            while not ended and slot.request is not None and slot.request.key in self.run.steps:
+                ended = self.advance(slot)
+            if not ended and not self.advance(slot, _Truncate()):
+                raise RuntimeError("an iteration kept running after the search stopped")
+
+
+def _iteration(run: _Run, tree: Node) -> _Iteration:
+    """One iteration: select and expand, then roll out; returns (leaf, value), or None when the
+    search stopped before it expanded anything."""
+    try:
+        leaf = yield from _select_and_expand(run, tree)
+    except _Truncate:
+        return None
+    _mark(leaf, +1)
+    try:
+        value = yield from _rollout(run, leaf)
+    finally:
+        _mark(leaf, -1)
+    return leaf, value
+
+
+def _mark(node: Node | None, delta: int) -> None:
+    while node is not None:
+        node.inflight += delta
+        node = node.parent
 
 
 def _ordered(run: _Run, node: Node, actions: list[Hashable]) -> list[Hashable]:
@@ -116,11 +268,20 @@ def _terminal(run: _Run, node: Node) -> bool:
         return True
     if not run.state_actions(node.uid, node.step):
         return True
-    return not node.untried and not node.children
+    return not node.untried and not node.children and not node.pending
 
 
-def _expand(run: _Run, node: Node, action: Hashable) -> Node | None:
-    out = run.simulate(node.uid, node.step, action)
+def _expand(run: _Run, node: Node, action: Hashable) -> Generator[_Request, None, Node | None]:
+    _mark(node, +1)
+    node.pending += 1
+    try:
+        out = yield from run.simulate(node.uid, node.step, action, node.depth + 1 < run.config.max_depth)
+    except _Truncate:
+        node.untried.append(action)  # never simulated: it competes on its prior in the final choice
+        raise
+    finally:
+        node.pending -= 1
+        _mark(node, -1)
     if out is None:
         return None
     child = Node(step=out, depth=node.depth + 1, action=action, parent=node,
@@ -131,62 +292,71 @@ def _expand(run: _Run, node: Node, action: Hashable) -> Node | None:
     return child
 
 
-def _q_search(run: _Run, child: Node, parent_visits: int) -> float:
+def _q_search(run: _Run, child: Node, parent: Node) -> float:
+    """Selection score; iterations in flight count as visits that returned 0 (virtual loss)."""
     cfg = run.config
+    returns = child.returns + [0.0] * child.inflight if child.inflight else child.returns
+    visits = child.visits + child.inflight
     if cfg.use_prior:
         # Q_guide = (prior + sum of the best m returns, a placeholder 0 included) / N, N from 1 (§9)
-        best = sorted([0.0, *child.returns], reverse=True)[: cfg.top_m]
-        return (child.prior + sum(best)) / (1 + child.visits)
-    best = sorted(child.returns, reverse=True)[: cfg.top_m]
-    q = sum(best) / max(1, min(child.visits, cfg.top_m))
-    return q + cfg.c * math.sqrt(math.log(max(parent_visits, 1)) / max(child.visits, 1))
+        best = sorted([0.0, *returns], reverse=True)[: cfg.top_m]
+        return (child.prior + sum(best)) / (1 + visits)
+    best = sorted(returns, reverse=True)[: cfg.top_m]
+    q = sum(best) / max(1, min(visits, cfg.top_m))
+    return q + cfg.c * math.sqrt(math.log(max(parent.visits + parent.inflight, 1)) / max(visits, 1))
 
 
-def _select_and_expand(run: _Run, tree: Node) -> Node:
+def _select_and_expand(run: _Run, tree: Node) -> Generator[_Request | None, None, Node]:
     node = tree
     while not _terminal(run, node):
+        best_child = max(node.children.values(), key=lambda n: _q_search(run, n, node), default=None)
         if run.config.use_prior:
             # An unexpanded action scores its clipped prior, so expansion follows the prior's ranking.
-            best_child = max(node.children.values(), key=lambda n: _q_search(run, n, node.visits), default=None)
             best_new = node.untried[-1] if node.untried else None
             if best_new is not None and (best_child is None or
-                                         run.prior_of(node.uid, best_new) >= _q_search(run, best_child, node.visits)):
+                                         run.prior_of(node.uid, best_new) >= _q_search(run, best_child, node)):
                 node.untried.pop()
-                child = _expand(run, node, best_new)
+                child = yield from _expand(run, node, best_new)
                 if child is not None:
                     return child
                 continue
-            node = best_child
-            continue
-        if node.untried:
-            child = _expand(run, node, node.untried.pop())
+        elif node.untried:
+            child = yield from _expand(run, node, node.untried.pop())
             if child is not None:
                 return child
             continue
-        node = max(node.children.values(), key=lambda n: _q_search(run, n, node.visits))
+        if best_child is None:  # only expansions in flight here: look again once they are simulated
+            yield _WAIT
+            node = tree
+            continue
+        node = best_child
     return node
 
 
-def _rollout(run: _Run, leaf: Node) -> float:
-    """Max over the rollout's states of gamma^k r_k, the leaf's own reward at k = 0."""
+def _rollout(run: _Run, leaf: Node) -> Generator[_Request, None, float]:
+    """Max over the rollout's states of gamma^k r_k, the leaf's own reward at k = 0 (over the states
+    reached so far when the search stops first)."""
     cfg = run.config
     values = [leaf.step.reward]
     uid, step, depth, k = leaf.uid, leaf.step, leaf.depth, 0
-    while depth < cfg.max_depth and not step.graspable:
-        acts = run.state_actions(uid, step)
-        nxt = None
-        while acts and nxt is None:
-            if cfg.rollout == "greedy":
-                action = max(acts, key=lambda a: run.prior_of(uid, a))
-            else:
-                action = acts[int(run.rng.integers(len(acts)))]
-            nxt = run.simulate(uid, step, action)
-        if nxt is None:
-            break
-        k += 1
-        depth += 1
-        uid, step = run.child_uid(uid, action), nxt
-        values.append(step.reward * cfg.discount ** k)
+    try:
+        while depth < cfg.max_depth and not step.graspable:
+            acts = run.state_actions(uid, step)
+            nxt = None
+            while acts and nxt is None:
+                if cfg.rollout == "greedy":
+                    action = max(acts, key=lambda a: run.prior_of(uid, a))
+                else:
+                    action = acts[int(run.rng.integers(len(acts)))]
+                nxt = yield from run.simulate(uid, step, action, depth + 1 < cfg.max_depth)
+            if nxt is None:
+                break
+            k += 1
+            depth += 1
+            uid, step = run.child_uid(uid, action), nxt
+            values.append(step.reward * cfg.discount ** k)
+    except _Truncate:
+        pass
     return max(values)
 
 

@@ -46,6 +46,41 @@ class TransitionModel(Protocol):
         ...
 
 
+@dataclass(frozen=True)
+class Transition:
+    """One transition the search asks of a model.
+
+    Attributes:
+        state: the handle to step from (a ``Step.state``).
+        action: the action to simulate from it.
+        expand: the search may ask for the resulting state's candidate actions (it lies above the
+            depth limit); a model that samples candidates where it simulates can skip them when False.
+    """
+
+    state: Any
+    action: Hashable
+    expand: bool = True
+
+
+class AsyncTransitionModel(TransitionModel, Protocol):
+    """A transition model that simulates up to ``concurrency`` transitions at once (worker processes
+    in planning). The search then keeps that many iterations in flight (``more.search.mcts``)."""
+
+    concurrency: int
+
+    def submit(self, transition: Transition) -> Hashable:
+        """Start simulating ``transition``; returns a ticket for ``collect``."""
+        ...
+
+    def collect(self, ticket: Hashable) -> Step:
+        """The submitted transition's Step (what ``step(t.state, t.action)`` gives), waiting for it."""
+        ...
+
+    def cancel(self, ticket: Hashable) -> None:
+        """The search no longer wants this transition (it stopped): drop its answer."""
+        ...
+
+
 class Prior(Protocol):
     """Scores candidate actions of a state (the PPN in MORE)."""
 
@@ -111,6 +146,9 @@ class Node:
         untried: actions not expanded yet; the search pops the last one.
         prior: the prior of ``action`` in the parent's state (0 for a uniform prior).
         uid: a path id ("r", "r.3.0", ...) for caches and recordings.
+        inflight: iterations in flight through this node (parallel search); each counts as a visit
+            that returned 0 (virtual loss) until its real return is backed up.
+        pending: expansions of this node's actions in flight (parallel search).
     """
 
     step: Step
@@ -123,6 +161,8 @@ class Node:
     untried: list[Hashable] = field(default_factory=list)
     prior: float = 0.0
     uid: str = "r"
+    inflight: int = 0
+    pending: int = 0
 
     @property
     def best_return(self) -> float:

@@ -70,6 +70,16 @@ class ActionOutcome:
     outside: tuple[int, ...] = ()
 
 
+@dataclass(frozen=True)
+class Scene:
+    """What a second world needs to hold the same blocks as a loaded one (``World.adopt``): each
+    object's shape and colour in case order, and the target's index. Picklable: planning workers
+    receive it once per loaded case."""
+
+    blocks: tuple[tuple[BlockShape, tuple[int, int, int]], ...]
+    target_index: int
+
+
 @dataclass
 class _Block:
     body: int
@@ -95,6 +105,7 @@ class World:
         self._asset_dir: str | None = None
         self.blocks: list[_Block] = []
         self.target_index = 0
+        self._scene = Scene((), 0)
         self.steps = 0
         self._reset_physics()
 
@@ -135,6 +146,7 @@ class World:
             state[k, 3:7] = p.getQuaternionFromEuler(o.euler)
         self._spawn(state)
         self.target_index = case.target_index
+        self._scene = Scene(tuple((b.shape, b.rgb) for b in self.blocks), self.target_index)
         steps = self.settle(self.config.load_settle_steps)
         self.restore(self.snapshot())
         return steps
@@ -197,6 +209,18 @@ class World:
                              rollingFriction=cfg.object_rolling_friction,
                              spinningFriction=cfg.object_spinning_friction,
                              activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING, physicsClientId=c)
+
+    def scene(self) -> Scene:
+        """The loaded blocks, for ``adopt`` (the same object until the next ``load``)."""
+        return self._scene
+
+    def adopt(self, scene: Scene, snap: Snapshot) -> None:
+        """Hold another world's blocks (``scene``) in the state ``snap``, without settling: a planning
+        worker's copy of the planning world replays that world's transitions exactly."""
+        self.blocks = [_Block(-1, shape, rgb) for shape, rgb in scene.blocks]
+        self.target_index = scene.target_index
+        self._scene = scene
+        self.restore(snap)
 
     @property
     def bodies(self) -> list[int]:

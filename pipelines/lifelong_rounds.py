@@ -1,0 +1,27 @@
+"""The lifelong rounds table: ``python -m pipelines.lifelong_rounds table.last=K [root=runs/lifelong]``
+writes ``${table.out}`` (``runs/lifelong/rounds.csv``): round 0 (collect_push's MCTS data, train_ppn,
+the main evaluation of MORE-N on the rounds' cases and trials) and rounds 1..K (``more.lifelong``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig
+
+from more.evaluation import write_csv
+from pipelines.lifelong import CONF, table_of
+
+
+@hydra.main(config_path=CONF, config_name="lifelong", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    folders = [Path(cfg.root) / f"round-{k}" for k in range(1, int(cfg.table.last) + 1)]
+    table = table_of(cfg, folders)
+    out = Path(cfg.table.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(table, out)
+    print(f"{out}:\n{table.to_string(index=False, float_format=lambda v: f'{v:.3g}')}")
+
+
+if __name__ == "__main__":
+    main()

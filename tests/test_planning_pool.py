@@ -1,0 +1,141 @@
+"""The parallel search on real PyBullet planning workers (``planner.workers``): a worker's transition
+is the serial model's bit for bit, a killed worker is replaced and its job re-run (same tree), and a
+pool out of retries fails the decision with ``WorkerError`` instead of hanging."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+import numpy as np
+import pytest
+
+from more.cases import generate_suite
+from more.grasp.analytic import AnalyticGrasp
+from more.planner import TreePlanner
+from more.planning import PlanningModel
+from more.planning_pool import SimulationPool, WorkerError, WorkerSpec
+from more.search import SearchConfig
+from more.sim.world import World
+
+CASE = generate_suite(0, 1, "adversarial")[0]
+SEARCH = SearchConfig(budget=12, max_depth=3, early_stop=False)
+GRASP = AnalyticGrasp()  # one evaluator for the run, as an evaluation holds it (the pool is kept while it is)
+
+
+@pytest.fixture(scope="module")
+def worlds():
+    with World() as execution, World() as planning:
+        execution.load(CASE)
+        planning.load(CASE)
+        yield execution, planning
+
+
+def decide(planner: TreePlanner, worlds, seed: int = 0):
+    execution, planning = worlds
+    rng = np.random.default_rng(seed)
+    model = PlanningModel(planning, GRASP, rng)
+    return planner.plan(model, execution.snapshot(), rng), model
+
+
+def tree(res) -> list[tuple]:
+    return [(n.uid, n.action, n.visits, tuple(n.returns)) for n in res.root.iter_nodes()]
+
+
+def test_a_workers_transition_is_the_serial_models(worlds):
+    execution, planning = worlds
+    model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0))
+    root = model.root(execution.snapshot())
+    pushes = model.actions(root.state)[:3]
+    serial = [model.step(root.state, p) for p in pushes]
+    with SimulationPool(WorkerSpec(planning.config, AnalyticGrasp(), model.sampler, model.terminal_threshold),
+                        2) as pool:
+        pooled = pool.run(planning.scene(), [(root.state.snapshot, p, 7, True) for p in pushes])
+    for a, b in zip(serial, pooled, strict=True):
+        assert a.valid == b.valid and a.reward == b.reward and a.graspable == b.graspable
+        if a.valid:
+            np.testing.assert_array_equal(a.state.snapshot.state, b.state.snapshot.state)
+            np.testing.assert_array_equal(a.observation.seg, b.observation.seg)
+            assert b.state.candidates is not None and (b.graspable or len(b.state.candidates) > 0)
+
+
+def test_parallel_decisions_are_deterministic_and_start_the_workers_once(worlds):
+    planner = TreePlanner(budget=12, search=SEARCH, workers=2)
+    try:
+        first, model = decide(planner, worlds)
+        pids = planner._pool.pids
+        again, _ = decide(planner, worlds)
+        assert planner._pool.pids == pids, "one pool for the whole run"
+        assert tree(first) == tree(again) and first.action == again.action
+        assert first.stats.iterations == 12 and model.simulated == first.stats.simulations
+        for n in first.root.iter_nodes():
+            assert n.visits == len(n.returns) and n.inflight == 0 and n.pending == 0
+    finally:
+        planner.close()
+
+
+def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypatch):
+    planner = TreePlanner(budget=12, search=SEARCH, workers=2)
+    try:
+        reference, _ = decide(planner, worlds)
+        pool = planner._pool
+        calls = {"n": 0}
+        real_submit = SimulationPool.submit
+
+        def submit_and_kill(self, scene, job):
+            calls["n"] += 1
+            if calls["n"] == 5:  # mid-search: the worker that takes the fifth job dies right after
+                armed = [True]
+                for worker in self._procs:
+                    def send_then_die(msg, worker=worker, original=worker.conn.send):
+                        original(msg)
+                        if armed.pop() if armed else False:
+                            os.kill(worker.proc.pid, signal.SIGKILL)
+                    worker.conn.send = send_then_die
+            return real_submit(self, scene, job)
+
+        monkeypatch.setattr(SimulationPool, "submit", submit_and_kill)
+        killed, _ = decide(planner, worlds)
+        assert pool.restarts == 1 and calls["n"] > 5
+        assert tree(killed) == tree(reference) and killed.action == reference.action
+    finally:
+        planner.close()
+
+
+def test_out_of_retries_fails_the_decision_cleanly(worlds):
+    execution, planning = worlds
+    spec = WorkerSpec(planning.config, AnalyticGrasp(), PlanningModel(planning, AnalyticGrasp(),
+                                                                      np.random.default_rng(0)).sampler, 1.0)
+    with SimulationPool(spec, 2, retries=0) as pool:
+        model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0), pool=pool)
+        root = model.root(execution.snapshot())
+        push = model.actions(root.state)[0]
+        os.kill(pool.pids[1], signal.SIGKILL)
+        with pytest.raises(WorkerError, match="died .*0 retries allowed"):
+            pool.run(planning.scene(), [(root.state.snapshot, push, 0, True)] * 2)
+        # the pool is whole again: the next batch runs on fresh workers
+        out = pool.run(planning.scene(), [(root.state.snapshot, push, 0, True)] * 2)
+        assert len(out) == 2 and out[0].reward == out[1].reward
+
+
+def test_a_job_that_raises_reports_the_workers_traceback(worlds):
+    _, planning = worlds
+    with SimulationPool(WorkerSpec(planning.config, AnalyticGrasp(), PlanningModel(
+            planning, AnalyticGrasp(), np.random.default_rng(0)).sampler, 1.0), 1) as pool:
+        with pytest.raises(WorkerError, match="Traceback"):
+            pool.run(planning.scene(), [(None, "not a push", 0, True)])
+
+
+def test_workers_config_composes_and_validates():
+    from hydra import compose, initialize_config_dir  # noqa: PLC0415
+    from hydra.utils import instantiate  # noqa: PLC0415
+
+    from pipelines.evaluate import CONF  # noqa: PLC0415
+
+    with initialize_config_dir(config_dir=CONF, version_base="1.3"):
+        for planner in ("mcts", "more"):
+            cfg = compose("evaluate", overrides=[f"planner={planner}", "planner.workers=4", "~planner.prior"]
+                          if planner == "more" else [f"planner={planner}", "planner.workers=4"])
+            assert instantiate(cfg.planner).workers == 4
+    with pytest.raises(ValueError, match="planner.workers"):
+        TreePlanner(workers=0)
