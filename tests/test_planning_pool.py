@@ -139,3 +139,28 @@ def test_workers_config_composes_and_validates():
             assert instantiate(cfg.planner).workers == 4
     with pytest.raises(ValueError, match="planner.workers"):
         TreePlanner(workers=0)
+
+
+def test_evaluate_cli_with_planning_workers(tmp_path):
+    """``planner.workers=2`` end to end through the Hydra entry point (spawned workers import the
+    entry point's module): the run finishes, writes its CSVs and leaves no worker behind."""
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    import pandas as pd  # noqa: PLC0415
+
+    from more.cases import save  # noqa: PLC0415
+    from pipelines.evaluate import CONF  # noqa: PLC0415
+
+    folder = tmp_path / "cases"
+    folder.mkdir()
+    save(CASE, folder / "case.txt")
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "pipelines.evaluate", "planner=mcts", "planner.budget=4", "planner.workers=2",
+           "planner.search.max_depth=2", "cases=dir", f"cases.path={folder}", "trials=1", "max_actions=2",
+           "record=none", f"out={out}"]
+    env = {**os.environ, "CI": "1", "DVC_NO_ANALYTICS": "1"}
+    r = subprocess.run(cmd, capture_output=True, text=True, cwd=os.path.dirname(CONF), env=env, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    episodes = pd.read_csv(out / "episodes.csv")
+    assert len(episodes) == 1 and episodes["decisions"].iloc[0] >= 1 and episodes["simulations"].iloc[0] > 0
