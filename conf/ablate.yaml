@@ -5,6 +5,10 @@ ablate: runs/ablate            # data-<fraction>/ and depth-<d>/ runs
 ppn: runs/train_ppn/stage2     # the main PPN (its training record count)
 out: runs/ablation.csv
 
+defaults:
+  - override hydra/job_logging: stdout   # run.dir is the project root: no ablate.log there
+  - _self_
+
 hydra:
   output_subdir: null
   run:

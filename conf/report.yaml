@@ -7,6 +7,7 @@ defaults:
   - grasp@grasp: analytic        # the tree figure's planning evaluator
   - planner@tree.planner: more   # the tree figure's search
   - cases@figure_case: hard      # the PPN and tree figures use this suite's first case
+  - override hydra/job_logging: stdout   # run.dir is the project root: no build.log there
   - _self_
 
 evaluate: runs/evaluate          # <suite>/<planner>-<budget>/episodes.csv
