@@ -62,9 +62,9 @@ class WorkerSpec:
 
 class _ObservationSlot:
     """One worker's observation in shared memory rather than through its pipe: pickling a 224 x 224
-    observation (550 kB) through the pipe cost ~1.5 ms per 35 ms transition, measured 7 % of the
-    parallel search's throughput. A worker holds one job at a time, and its answer is copied out
-    before its next job is sent, so one slot per worker suffices."""
+    observation (550 kB) and unpickling it cost ~1.2 ms per 34 ms transition. A worker holds one job
+    at a time, and its answer is copied out before its next job is sent, so one slot per worker
+    suffices."""
 
     def __init__(self, name: str | None = None, shape: tuple[int, int] = WORKSPACE.shape) -> None:
         h, w = shape
