@@ -10,7 +10,7 @@ was faster.
 Jobs are pure functions of their inputs, so a job whose worker died is simply run again on a fresh
 worker and gives the same answer: a killed worker costs time, never a different tree. After
 ``retries`` deaths on one job the search fails with ``WorkerError``. Death is seen through the
-process sentinel (no wall-clock timeout anywhere).
+process sentinel: no wall-clock timeout in the search (only stopping a worker waits a bounded grace).
 """
 
 from __future__ import annotations
