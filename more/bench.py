@@ -102,7 +102,7 @@ def _mcts50_decisions(world: World, workers: int) -> list[float]:
         grasp = AnalyticGrasp()
         out: dict[int, list[float]] = {1: [], 2: []}
         with World(world.config) as planning:
-            planners[2]._pool_for(PlanningModel(planning, grasp, np.random.default_rng(0)))
+            planners[2].pool_for(PlanningModel(planning, grasp, np.random.default_rng(0)))
             for seed in range(3):
                 for case in suite:
                     world.load(case)

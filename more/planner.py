@@ -63,10 +63,12 @@ class TreePlanner:
              observation: Observation | None = None) -> SearchResult:
         """Search from ``snapshot`` (re-observed in the planning world); ``rng`` drives random rollouts."""
         if self.workers > 1 and model.pool is None:
-            model.pool = self._pool_for(model)
+            model.pool = self.pool_for(model)
         return search(model, model.root(snapshot), self.search, rng, self.prior)
 
-    def _pool_for(self, model: PlanningModel) -> SimulationPool:
+    def pool_for(self, model: PlanningModel) -> SimulationPool:
+        """The planning workers for ``model``'s world, evaluator and sampler: started on first use (or
+        when those change), then kept for every later decision."""
         spec = WorkerSpec(model.world.config, model.grasp, model.sampler, model.terminal_threshold)
         if self._pool is None or self._pool.spec != spec:  # evaluators compare by identity: one per run
             self.close()

@@ -63,9 +63,9 @@ def test_parallel_decisions_are_deterministic_and_start_the_workers_once(worlds)
     planner = TreePlanner(budget=12, search=SEARCH, workers=2)
     try:
         first, model = decide(planner, worlds)
-        pids = planner._pool.pids
-        again, _ = decide(planner, worlds)
-        assert planner._pool.pids == pids, "one pool for the whole run"
+        pool, pids = model.pool, model.pool.pids
+        again, later = decide(planner, worlds)
+        assert later.pool is pool and pool.pids == pids, "one pool for the whole run"
         assert tree(first) == tree(again) and first.action == again.action
         assert first.stats.iterations == 12 and model.simulated == first.stats.simulations
         for n in first.root.iter_nodes():
@@ -77,8 +77,8 @@ def test_parallel_decisions_are_deterministic_and_start_the_workers_once(worlds)
 def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypatch):
     planner = TreePlanner(budget=12, search=SEARCH, workers=2)
     try:
-        reference, _ = decide(planner, worlds)
-        pool = planner._pool
+        reference, model = decide(planner, worlds)
+        pool = model.pool
         calls = {"n": 0}
         real_submit = SimulationPool.submit
 
@@ -95,8 +95,8 @@ def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypat
             return real_submit(self, scene, job)
 
         monkeypatch.setattr(SimulationPool, "submit", submit_and_kill)
-        killed, _ = decide(planner, worlds)
-        assert pool.restarts == 1 and calls["n"] > 5
+        killed, later = decide(planner, worlds)
+        assert later.pool is pool and pool.restarts == 1 and calls["n"] > 5
         assert tree(killed) == tree(reference) and killed.action == reference.action
     finally:
         planner.close()

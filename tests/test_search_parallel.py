@@ -72,7 +72,7 @@ def random_tree() -> TreeModel:
 
 @pytest.mark.parametrize("cfg", [dict(budget=7, early_stop=False), dict(budget=30, early_stop=False),
                                  dict(budget=50), dict(budget=6, **MORE)])
-def test_one_worker_through_step_many_is_the_serial_search(cfg):
+def test_one_worker_through_submit_and_collect_is_the_serial_search(cfg):
     for make in (golden_model, random_tree, guided_model):
         serial, one = make(), batched(make(), 1)
         prior = PRIOR if cfg.get("use_prior") else None

@@ -309,22 +309,21 @@ def _q_search(run: _Run, child: Node, parent: Node) -> float:
 def _select_and_expand(run: _Run, tree: Node) -> Generator[_Request | None, None, Node]:
     node = tree
     while not _terminal(run, node):
+        if not run.config.use_prior and node.untried:  # MCTS expands every action before it selects
+            child = yield from _expand(run, node, node.untried.pop())
+            if child is not None:
+                return child
+            continue
         best_child = max(node.children.values(), key=lambda n: _q_search(run, n, node), default=None)
-        if run.config.use_prior:
+        if run.config.use_prior and node.untried:
             # An unexpanded action scores its clipped prior, so expansion follows the prior's ranking.
-            best_new = node.untried[-1] if node.untried else None
-            if best_new is not None and (best_child is None or
-                                         run.prior_of(node.uid, best_new) >= _q_search(run, best_child, node)):
+            best_new = node.untried[-1]
+            if best_child is None or run.prior_of(node.uid, best_new) >= _q_search(run, best_child, node):
                 node.untried.pop()
                 child = yield from _expand(run, node, best_new)
                 if child is not None:
                     return child
                 continue
-        elif node.untried:
-            child = yield from _expand(run, node, node.untried.pop())
-            if child is not None:
-                return child
-            continue
         if best_child is None:  # only expansions in flight here: look again once they are simulated
             yield _WAIT
             node = tree
