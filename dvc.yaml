@@ -13,9 +13,15 @@ stages:
       - collect_grasp
       - seed
     deps:
-      - more/sim
-      - more/grasp/data.py
-      - more/grasp/analytic.py
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/gpn
       - pipelines/collect_grasp.py
       - conf/collect_grasp.yaml
       - conf/sim
@@ -27,11 +33,17 @@ stages:
       - train_gpn
     deps:
       - runs/grasp_data
-      - more/nets/backbone.py
-      - more/nets/gpn.py
-      - more/checkpoint.py
-      - more/grasp/train.py
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/gpn
       - pipelines/train_gpn.py
+      - pipelines/compose.py
       - conf/train_gpn.yaml
       - conf/model/gpn_fast.yaml
       - conf/train/gpn.yaml
@@ -47,12 +59,26 @@ stages:
       - runs/train_gpn/metrics.csv:
           cache: false
   gpn_eval:
-    cmd: python -m more.grasp.evaluate --model-dir runs/train_gpn --out runs/gpn_eval --scenes ${gpn_eval.scenes}
+    cmd: python -m pipelines.gpn_eval gpn.model_dir=runs/train_gpn out=runs/gpn_eval scenes=${gpn_eval.scenes}
     params:
       - gpn_eval
     deps:
       - runs/train_gpn/model.pt
-      - more/grasp
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/gpn
+      - more/evaluation/__init__.py
+      - more/evaluation/gpn_eval.py
+      - pipelines/gpn_eval.py
+      - conf/gpn_eval.yaml
+      - conf/sim
+      - conf/grasp
     metrics:
       - runs/gpn_eval/metrics.json:
           cache: false
@@ -71,27 +97,30 @@ stages:
       - collect_push
       - seed
     deps:
-      - more/sim
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
       - more/search
-      - more/grasp/base.py
-      - more/grasp/analytic.py
-      - more/actions.py
-      - more/cases.py
-      - more/scenes.py
-      - more/planning.py
-      - more/planner.py
-      - more/planning_pool.py
-      - more/fanout.py
-      - more/episode.py
-      - more/evaluation.py
-      - more/push/collect.py
-      - more/push/store.py
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/learning/__init__.py
+      - more/learning/datasets.py
+      - more/learning/ppn/__init__.py
+      - more/learning/ppn/labels.py
+      - more/learning/ppn/store.py
+      - more/evaluation/collect.py
       - pipelines/collect_push.py
       - conf/collect_push.yaml
-      - conf/sim
-      - conf/grasp
       - conf/planner/mcts.yaml
       - conf/cases/train_generated.yaml
+      - conf/ray
     outs:
       - runs/push_data
     metrics:
@@ -105,13 +134,18 @@ stages:
       - train_ppn
     deps: &train_ppn_deps
       - runs/push_data
-      - more/nets
-      - more/checkpoint.py
-      - more/push/labels.py
-      - more/push/prior.py
-      - more/push/store.py
-      - more/push/train.py
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/search
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/ppn
       - pipelines/train_ppn.py
+      - pipelines/compose.py
       - conf/train_ppn.yaml
       - conf/model
       - conf/train/ppn_stage1.yaml
@@ -136,13 +170,18 @@ stages:
     deps:
       - runs/train_ppn/stage1/model.pt
       - runs/push_data
-      - more/nets
-      - more/checkpoint.py
-      - more/push/labels.py
-      - more/push/prior.py
-      - more/push/store.py
-      - more/push/train.py
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/search
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/ppn
       - pipelines/train_ppn.py
+      - pipelines/compose.py
       - conf/train_ppn.yaml
       - conf/model
       - conf/train/ppn_stage1.yaml
@@ -173,25 +212,25 @@ stages:
       - seed
     deps:
       - conf/planner/mcts.yaml
-      - more/sim
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
       - more/search
-      - more/grasp/base.py
-      - more/grasp/analytic.py
-      - more/actions.py
-      - more/cases.py
-      - more/scenes.py
-      - more/planning.py
-      - more/planner.py
-      - more/planning_pool.py
-      - more/fanout.py
-      - more/episode.py
-      - more/evaluation.py
-      - more/metrics.py
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/evaluation/trials.py
+      - more/evaluation/metrics.py
       - pipelines/evaluate.py
       - conf/evaluate.yaml
-      - conf/sim
-      - conf/grasp
       - conf/cases
+      - conf/ray
     outs:
       - runs/evaluate/${item.suite}/mcts-${item.budget}/episodes.csv:
           cache: false
@@ -216,29 +255,29 @@ stages:
       - runs/train_ppn/stage2/model.pt
       - conf/planner/more.yaml
       - conf/planner/ppn.yaml
-      - more/nets
-      - more/checkpoint.py
-      - more/push/labels.py
-      - more/push/prior.py
-      - more/sim
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/ppn
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
       - more/search
-      - more/grasp/base.py
-      - more/grasp/analytic.py
-      - more/actions.py
-      - more/cases.py
-      - more/scenes.py
-      - more/planning.py
-      - more/planner.py
-      - more/planning_pool.py
-      - more/fanout.py
-      - more/episode.py
-      - more/evaluation.py
-      - more/metrics.py
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/evaluation/trials.py
+      - more/evaluation/metrics.py
       - pipelines/evaluate.py
       - conf/evaluate.yaml
-      - conf/sim
-      - conf/grasp
       - conf/cases
+      - conf/ray
     outs:
       - runs/evaluate/${item.suite}/more-${item.budget}/episodes.csv:
           cache: false
@@ -300,29 +339,29 @@ stages:
     deps:
       - runs/ablate/data-${item.fraction}/stage2
       - conf/planner/more.yaml
-      - more/nets
-      - more/checkpoint.py
-      - more/push/labels.py
-      - more/push/prior.py
-      - more/sim
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/ppn
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
       - more/search
-      - more/grasp/base.py
-      - more/grasp/analytic.py
-      - more/actions.py
-      - more/cases.py
-      - more/scenes.py
-      - more/planning.py
-      - more/planner.py
-      - more/planning_pool.py
-      - more/fanout.py
-      - more/episode.py
-      - more/evaluation.py
-      - more/metrics.py
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/evaluation/trials.py
+      - more/evaluation/metrics.py
       - pipelines/evaluate.py
       - conf/evaluate.yaml
-      - conf/sim
-      - conf/grasp
       - conf/cases
+      - conf/ray
     outs:
       - runs/ablate/data-${item.fraction}/more-${item.budget}/episodes.csv:
           cache: false
@@ -357,14 +396,21 @@ stages:
       - runs/evaluate
       - runs/ablate
       - runs/train_ppn/stage2/metrics.json
-      - more/results.py
+      - more/__init__.py
+      - more/infra/__init__.py
+      - more/infra/atomic.py
+      - more/evaluation/__init__.py
+      - more/evaluation/metrics.py
+      - more/evaluation/results.py
+      - pipelines/__init__.py
       - pipelines/ablate.py
+      - conf/ablate.yaml
     plots:
       - runs/ablation.csv:
           cache: false
 
   lifelong:
-    # The interleaving loop (more/lifelong.py), one stage per round after round 0 (collect_push +
+    # The interleaving loop (more/evaluation/lifelong.py), one stage per round after round 0 (collect_push +
     # train_ppn): MORE with the previous round's PPN collects trees on new training arrangements,
     # the previous PPN fine-tunes on every round's data, MORE-N with it is evaluated on the hard
     # suite. Each item names its previous PPN and the datasets so far (params lifelong.rounds);
@@ -393,31 +439,32 @@ stages:
       deps:
         - ${item.prev}/model.pt
         - ${item.last_data}
-        - more/lifelong.py
-        - more/nets
-        - more/checkpoint.py
-        - more/push
-        - more/sim
+        - more/__init__.py
+        - more/infra
+        - more/world
+        - pipelines/__init__.py
         - more/search
-        - more/grasp/base.py
-        - more/grasp/analytic.py
-        - more/actions.py
-        - more/cases.py
-        - more/scenes.py
-        - more/planning.py
-        - more/planner.py
-        - more/planning_pool.py
-        - more/fanout.py
-        - more/episode.py
-        - more/evaluation.py
-        - more/metrics.py
+        - more/viz
+        - more/planning
+        - more/evaluation/__init__.py
+        - more/evaluation/episode.py
+        - pipelines/compose.py
+        - conf/sim
+        - conf/episode
+        - conf/grasp
+        - more/learning/__init__.py
+        - more/learning/backbone.py
+        - more/learning/checkpoint.py
+        - more/learning/datasets.py
+        - more/learning/ppn
+        - more/evaluation/collect.py
+        - more/evaluation/trials.py
+        - more/evaluation/metrics.py
+        - more/evaluation/lifelong.py
         - pipelines/lifelong.py
         - conf/lifelong.yaml
         - conf/planner/more.yaml
-        - conf/train/ppn_stage1.yaml
         - conf/train/ppn_stage2.yaml
-        - conf/sim
-        - conf/grasp
         - conf/cases
       outs:
         - runs/lifelong/round-${key}/data
@@ -457,11 +504,34 @@ stages:
       - runs/train_ppn/stage1/metrics.csv
       - runs/train_ppn/stage2/metrics.csv
       - runs/evaluate/hard/more-${lifelong.eval_budget}/episodes.csv
-      - more/lifelong.py
-      - more/metrics.py
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/search
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/datasets.py
+      - more/learning/ppn
+      - more/evaluation/collect.py
+      - more/evaluation/trials.py
+      - more/evaluation/metrics.py
+      - more/evaluation/lifelong.py
       - pipelines/lifelong.py
       - pipelines/lifelong_rounds.py
       - conf/lifelong.yaml
+      - conf/planner/more.yaml
+      - conf/train/ppn_stage2.yaml
+      - conf/cases
     outs:
       - runs/lifelong/rounds.csv:
           cache: false
@@ -483,29 +553,30 @@ stages:
         - seed
       deps:
         - runs/train_ppn/stage2/model.pt
-        - more/robot
-        - more/sim
+        - more/__init__.py
+        - more/infra
+        - more/world
+        - pipelines/__init__.py
         - more/search
-        - more/nets
-        - more/push/prior.py
-        - more/grasp/base.py
-        - more/grasp/analytic.py
-        - more/actions.py
-        - more/cases.py
-        - more/scenes.py
-        - more/planning.py
-        - more/planner.py
-        - more/planning_pool.py
-        - more/fanout.py
-        - more/episode.py
-        - more/evaluation.py
-        - more/metrics.py
+        - more/viz
+        - more/planning
+        - more/evaluation/__init__.py
+        - more/evaluation/episode.py
+        - pipelines/compose.py
+        - conf/sim
+        - conf/episode
+        - conf/grasp
+        - more/learning/__init__.py
+        - more/learning/backbone.py
+        - more/learning/checkpoint.py
+        - more/learning/ppn
+        - more/evaluation/trials.py
+        - more/evaluation/metrics.py
+        - more/robot
         - pipelines/real_eval.py
         - conf/real_eval.yaml
         - conf/robot
         - conf/planner
-        - conf/sim
-        - conf/grasp
         - conf/cases
       outs:
         - runs/real_eval/${key}/episodes.csv:
@@ -535,17 +606,22 @@ stages:
       - runs/demo
       - runs/push_data
       - more
+      - pipelines/__init__.py
+      - pipelines/compose.py
+      - reports/__init__.py
       - reports/build.py
-      - reports/tables.py
+      - reports/fig_ablation.py
+      - reports/fig_per_case.py
+      - reports/fig_ppn_io.py
+      - reports/fig_ppn_labels.py
+      - reports/fig_tree.py
       - reports/paper.py
       - reports/plotting.py
-      - reports/fig_per_case.py
-      - reports/fig_ablation.py
-      - reports/fig_ppn_io.py
-      - reports/fig_tree.py
-      - reports/fig_ppn_labels.py
+      - reports/tables.py
       - conf/report.yaml
       - conf/planner/more.yaml
+      - conf/cases
+      - conf/grasp
     outs:
       - reports/out:
           cache: false
@@ -559,11 +635,25 @@ stages:
         - seed
       deps:
         - runs/train_ppn/stage2/model.pt
-        - more
+        - more/__init__.py
+        - more/infra
+        - more/world
+        - pipelines/__init__.py
+        - more/search
+        - more/viz
+        - more/planning
+        - more/evaluation/__init__.py
+        - more/evaluation/episode.py
+        - pipelines/compose.py
+        - conf/sim
+        - conf/episode
+        - conf/grasp
+        - more/learning/__init__.py
+        - more/learning/backbone.py
+        - more/learning/checkpoint.py
+        - more/learning/ppn
         - pipelines/demo.py
         - conf/demo.yaml
-        - conf/sim
-        - conf/grasp
         - conf/planner
       outs:
         - runs/demo/${item}/episode-000.rrd

@@ -1,5 +1,5 @@
 # The ablation table (pipelines/ablate.py): MCTS and MORE of the main evaluation next to MORE with
-# PPNs trained on data fractions and MORE at other depths (more/results.py: ablation_table).
+# PPNs trained on data fractions and MORE at other depths (more/evaluation/results.py: ablation_table).
 evaluate: runs/evaluate/hard   # the main evaluation of the ablation's suite
 ablate: runs/ablate            # data-<fraction>/ and depth-<d>/ runs
 ppn: runs/train_ppn/stage2     # the main PPN (its training record count)

@@ -6,7 +6,7 @@ defaults:
 scenes: 120           # default profile: ~4 min here (80 gave 94.7 % held-out precision, 120 gave 99 %)
 seed: 0
 collect:
-  _target_: more.grasp.data.CollectConfig
+  _target_: more.learning.gpn.data.CollectConfig
   objects: 10
   trials: 40
   analytic: 0.4       # share of analytic proposals (mostly successes); the rest random pixels

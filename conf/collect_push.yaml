@@ -1,7 +1,8 @@
 # PPN data collection (pipelines/collect_push.py): MCTS plays every (arrangement, switch, trial)
-# with the paper's collection settings and every search tree is stored (more/push/store.py).
+# with the paper's collection settings and every search tree is stored (more/learning/ppn/store.py).
 defaults:
   - sim: default
+  - episode: default    # action cap, grasp threshold
   - grasp@grasp.execution: analytic
   - grasp@grasp.planning: analytic
   - planner: mcts
@@ -10,7 +11,7 @@ defaults:
   - _self_
 
 planner:
-  budget: 300           # N_max for collection (reference-facts §8)
+  budget: 300           # N_max for collection (docs/REFERENCE.md §8)
   search:
     max_depth: 4
     early_stop: true    # trees are saved with early stop on (unlike the reference as shipped, §13.4)
@@ -22,8 +23,6 @@ workers: 2            # workers, one execution + one planning PyBullet client ea
 executor: local       # local (spawned processes; workers=1: this process) | ray (one Ray actor per worker)
 # executor, workers and ray say where shards run, not how: they stay out of the dataset's settings,
 # so a folder collected locally can be extended on Ray (and the other way round).
-max_actions: 15
-grasp_threshold: 0.8
 out: runs/push_data
 stats: ${out}.stats.json   # this run's shards, transitions, seconds and transitions/min (DVC metrics)
 

@@ -1,7 +1,8 @@
 # The demo (pipelines/demo.py), the main job of `make demo`: one recorded MCTS episode.
 defaults:
   - sim: default
-  - grasp@grasp.execution: analytic   # execute a grasp when its score > grasp_threshold
+  - episode: default    # action cap, grasp threshold
+  - grasp@grasp.execution: analytic   # execute a grasp when its score > episode.grasp_threshold
   - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
   - _self_
@@ -10,7 +11,6 @@ planner:
   budget: 10
 seed: 0
 case: null          # a case file; null = the first generated adversarial case of `seed`
-max_actions: 15
 record: true
 out: runs/demo
 

@@ -1,7 +1,8 @@
 # Evaluation (pipelines/evaluate.py): planner x case suite x trials -> episodes.csv, summary.csv, .rrd
 defaults:
   - sim: default
-  - grasp@grasp.execution: analytic   # execute a grasp when its score > grasp_threshold
+  - episode: default    # action cap, grasp threshold
+  - grasp@grasp.execution: analytic   # execute a grasp when its score > episode.grasp_threshold
   - grasp@grasp.planning: analytic    # terminal (graspable) states in planning: score > 1.0
   - planner: mcts
   - cases: hard
@@ -11,11 +12,9 @@ defaults:
 trials: 5
 limit: 0              # evaluate only the suite's first N cases (0: all)
 seed: 0
-max_actions: 15       # action cap per trial (the reference has none)
-grasp_threshold: 0.8  # execute a grasp above this score
 record: first         # rerun recordings: first (trial of each case) | all | none (false = none)
 out: runs/evaluate/${planner.name}-${planner.budget}
-# Fan-out of the (case, trial) items (more.fanout). Keep workers: 1 for every reported figure: time
+# Fan-out of the (case, trial) items (more.infra.fanout). Keep workers: 1 for every reported figure: time
 # per case is only measured right one trial at a time with nothing else on the machine. More workers
 # (each with its own worlds and planner copy) give the same rows but the time columns, faster.
 workers: 1

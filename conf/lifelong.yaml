@@ -1,4 +1,4 @@
-# The interleaving (lifelong) loop, one round per run (pipelines/lifelong.py, more/lifelong.py):
+# The interleaving (lifelong) loop, one round per run (pipelines/lifelong.py, more/evaluation/lifelong.py):
 #   python -m pipelines.lifelong round=1 prev=runs/train_ppn/stage2 'data=[runs/push_data]' out=runs/lifelong/round-1
 #   python -m pipelines.lifelong rounds=3          # rounds 1..3 in sequence under ${root}, each from the last
 # A round: (a) MORE with the previous round's PPN as prior solves new training arrangements and its
@@ -6,6 +6,7 @@
 # every round's data (${out}/ppn); (c) MORE-N with the new PPN is evaluated (${out}/eval).
 defaults:
   - sim: default
+  - episode: default    # action cap, grasp threshold
   - grasp@grasp.execution: analytic
   - grasp@grasp.planning: analytic
   - planner@collect.planner: more
@@ -22,8 +23,6 @@ out: ${root}/round-${round}
 root: runs/lifelong
 rounds: 0                     # > 0: run rounds 1..rounds in sequence under ${root} from prev and data (round 0's)
 seed: 0
-max_actions: 15
-grasp_threshold: 0.8
 
 collect:
   base: 30                    # round 0's arrangement count: round k plays arrangements

@@ -2,6 +2,7 @@
 # planning on perceived poses; episodes.csv, summary.csv (plan_s = planning only), perception.csv.
 defaults:
   - sim: default
+  - episode: default    # action cap, grasp threshold
   - grasp@grasp.execution: analytic
   - grasp@grasp.planning: analytic
   - planner: more
@@ -12,8 +13,6 @@ defaults:
 trials: 1
 limit: 6              # the paper's robot evaluation: six hard cases
 seed: 0
-max_actions: 15
-grasp_threshold: 0.8
 record: first
 perception:
   _target_: more.robot.perception.PerceptionConfig

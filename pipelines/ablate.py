@@ -1,7 +1,7 @@
 """The ablation table: ``python -m pipelines.ablate [evaluate=runs/evaluate/hard] [out=runs/ablation.csv]``.
 
 Reads the evaluation runs (never reruns them) and writes one row per method x training data x depth
-x budget (``more.results.ablation_table``); DVC plots it.
+x budget (``more.evaluation.results.ablation_table``); DVC plots it.
 """
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from more.results import ablation_table
+from more.evaluation.results import ablation_table
+from more.infra.atomic import write_csv
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -23,9 +24,7 @@ def main(cfg: DictConfig) -> None:
         raise SystemExit(f"no evaluation runs under {cfg.evaluate} or {cfg.ablate}")
     out = Path(cfg.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    table.to_csv(tmp, index=False)
-    tmp.replace(out)
+    write_csv(out, table)
     print(table.to_string(index=False))
 
 

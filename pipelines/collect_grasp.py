@@ -11,8 +11,8 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.grasp.data import collect, per_object
-from more.sim.world import World
+from more.learning.gpn.data import collect, per_object
+from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -21,7 +21,7 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 def main(cfg: DictConfig) -> None:
     model = None
     if cfg.model_dir:  # explore with the current network as well (collect.model = its share)
-        from more.grasp.gpn import GPNGrasp  # noqa: PLC0415  (torch only when a network is used)
+        from more.learning.gpn.evaluator import GPNGrasp  # noqa: PLC0415  (torch only when a network is used)
 
         model = per_object(GPNGrasp(cfg.model_dir, post_checks="stable"))
     with World(instantiate(cfg.sim)) as world:

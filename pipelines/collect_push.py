@@ -14,24 +14,21 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from more.episode import EpisodeConfig
-from more.grasp import build_evaluators
-from more.push.collect import Collector, collect, shard_specs
+from more.evaluation.collect import Collector, collect, shard_specs
+from pipelines.compose import grasp_evaluators, play_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="collect_push", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
     collector = Collector(instantiate(cfg.planner), instantiate(cfg.sim), grasp, planning_grasp,
-                          EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)))
+                          instantiate(cfg.episode))
     specs = shard_specs(instantiate(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
-    settings = OmegaConf.to_container(cfg, resolve=True)
-    for key in ("out", "stats", "workers", "executor", "ray", "hydra", "cases", "switches", "trials"):
-        settings.pop(key, None)  # settings say how a shard is played: not which shards, nor where
-    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), settings, stats=cfg.stats,
-                  executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))
+    # the stamp says how a shard is played: not which shards, where, nor on which workers or backend
+    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), play_stamp(cfg, cfg.planner),
+                  stats=cfg.stats, executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))
     run = out["run"]
     print(f"{out['shards']} shards, {out['decisions']} trees, {out['records']} transitions -> {cfg.out}; "
           f"this run: {run['shards']} shards, {run['records']} transitions in {run['seconds']:.0f} s "

@@ -5,19 +5,19 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more import cases
-from more.episode import EpisodeConfig, run_episode
-from more.grasp import AnalyticGrasp, build_evaluators
-from more.record import NullRecorder, Recorder
-from more.scenes import generated_suite
-from more.sim.world import World
+from more.evaluation.episode import run_episode
+from more.infra.atomic import write_json
+from more.viz import NullRecorder, Recorder
+from more.world import AnalyticGrasp, cases
+from more.world.suites import generated_suite
+from more.world.world import World
+from pipelines.compose import grasp_evaluators
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -25,7 +25,7 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 @hydra.main(config_path=CONF, config_name="demo", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     sim, planner = instantiate(cfg.sim), instantiate(cfg.planner)
-    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
     with World(sim) as execution, World(sim) as planning:
@@ -35,10 +35,8 @@ def main(cfg: DictConfig) -> None:
         cases.save(case, out / f"{case.name}.txt")
         with Recorder(out / "episode-000.rrd") if cfg.record else NullRecorder() as recorder:
             ep = run_episode(case, 0, int(cfg.seed), planner, execution, planning, grasp,
-                             EpisodeConfig(max_actions=int(cfg.max_actions)), recorder, planning_grasp)
-    tmp = out / "result.json.tmp"
-    tmp.write_text(json.dumps(ep.row(), indent=2) + "\n")
-    tmp.replace(out / "result.json")
+                             instantiate(cfg.episode), recorder, planning_grasp)
+    write_json(out / "result.json", ep.row())
     print(f"{ep.case}: completed={ep.completed} actions={ep.num_actions} ({ep.reason}) in {ep.total_s:.1f} s -> {out}")
 
 

@@ -1,4 +1,4 @@
-"""Evaluate a planner on a case suite (DESIGN §4 contract).
+"""Evaluate a planner on a case suite (docs/DESIGN.md §4 contract).
 
     python -m pipelines.evaluate planner=mcts planner.budget=10 cases=dir cases.path=<folder> \
         trials=5 seed=0 out=<dir> [record=first|all|none] [limit=N]
@@ -17,24 +17,22 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
-from more.episode import EpisodeConfig
-from more.evaluation import evaluate, record_mode
-from more.grasp import build_evaluators
-from more.scenes import build_cases
+from more.evaluation.trials import evaluate, record_mode
+from pipelines.compose import case_suite, grasp_evaluators
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    cases = build_cases(cfg.cases, int(cfg.limit))
-    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    cases = case_suite(cfg.cases, int(cfg.limit))
+    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
     planner = instantiate(cfg.planner)
     try:
         episodes = evaluate(cases, planner, instantiate(cfg.sim), grasp,
                             trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
                             record=record_mode(cfg.record),
-                            episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)),
+                            episode=instantiate(cfg.episode),
                             planning_grasp=planning_grasp, workers=int(cfg.workers), executor=str(cfg.executor),
                             ray=OmegaConf.to_container(cfg.ray, resolve=True))
     finally:

@@ -1,6 +1,6 @@
 """The lifelong rounds table: ``python -m pipelines.lifelong_rounds table.last=K [root=runs/lifelong]``
 writes ``${table.out}`` (``runs/lifelong/rounds.csv``): round 0 (collect_push's MCTS data, train_ppn,
-the main evaluation of MORE-N on the rounds' cases and trials) and rounds 1..K (``more.lifelong``)."""
+the main evaluation of MORE-N on the rounds' cases and trials) and rounds 1..K (``more.evaluation.lifelong``)."""
 
 from __future__ import annotations
 
@@ -9,17 +9,18 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from more.evaluation import write_csv
-from pipelines.lifelong import CONF, table_of
+from more.evaluation import lifelong
+from more.infra.atomic import write_csv
+from pipelines.lifelong import CONF, round_zero
 
 
 @hydra.main(config_path=CONF, config_name="lifelong", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     folders = [Path(cfg.root) / f"round-{k}" for k in range(1, int(cfg.table.last) + 1)]
-    table = table_of(cfg, folders)
+    table = lifelong.table(round_zero(cfg), folders, int(cfg.evaluate.trials))
     out = Path(cfg.table.out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_csv(table, out)
+    write_csv(out, table)
     print(f"{out}:\n{table.to_string(index=False, float_format=lambda v: f'{v:.3g}')}")
 
 

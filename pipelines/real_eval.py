@@ -1,4 +1,4 @@
-"""The robot stage (DESIGN §4 contract, issue 7): a planner on a case suite through a robot.
+"""The robot stage (docs/DESIGN.md §4 contract, issue 7): a planner on a case suite through a robot.
 
     python -m pipelines.real_eval planner=more planner.budget=10 [robot=sim_real] [limit=6] \
         trials=1 seed=0 out=<dir> [record=first|all|none] [robot/perturbation=none]
@@ -16,26 +16,24 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.episode import EpisodeConfig
-from more.evaluation import record_mode
-from more.grasp import build_evaluators
+from more.evaluation.trials import record_mode
 from more.robot.evaluation import evaluate_robot
-from more.scenes import build_cases
+from pipelines.compose import case_suite, grasp_evaluators
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="real_eval", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    cases = build_cases(cfg.cases, int(cfg.limit))
-    grasp, planning_grasp = build_evaluators(cfg.grasp)
+    cases = case_suite(cfg.cases, int(cfg.limit))
+    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
     robot = instantiate(cfg.robot, _convert_="all")
     perception = instantiate(cfg.perception, _convert_="all")
     try:
         episodes = evaluate_robot(cases, instantiate(cfg.planner), robot, instantiate(cfg.sim), grasp,
                                   trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
                                   record=record_mode(cfg.record),
-                                  episode=EpisodeConfig(int(cfg.max_actions), float(cfg.grasp_threshold)),
+                                  episode=instantiate(cfg.episode),
                                   planning_grasp=planning_grasp, perception=perception)
     finally:
         robot.close()

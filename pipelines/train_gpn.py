@@ -8,19 +8,17 @@ from __future__ import annotations
 from pathlib import Path
 
 import hydra
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from more.grasp.train import TrainConfig, train
+from more.learning.gpn.train import TrainConfig, train
+from pipelines.compose import metrics_line, train_config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="train_gpn", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    settings = OmegaConf.to_container(cfg.train, resolve=True)
-    config = TrainConfig(model=cfg.model.name, model_kwargs=dict(cfg.model.kwargs), **settings)
-    final = train(cfg.data, cfg.out, config)
-    print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in final.items()))
+    print(metrics_line(train(cfg.data, cfg.out, train_config(TrainConfig, cfg))))
 
 
 if __name__ == "__main__":

@@ -14,18 +14,16 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from more.push.train import PPNTrainConfig, train
+from more.learning.ppn.train import PPNTrainConfig, train
+from pipelines.compose import metrics_line, train_config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 @hydra.main(config_path=CONF, config_name="train_ppn", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    settings = OmegaConf.to_container(cfg.train, resolve=True)
-    config = PPNTrainConfig(model=cfg.model.name, model_kwargs=dict(cfg.model.kwargs), **settings)
     data = list(cfg.data) if OmegaConf.is_list(cfg.data) else cfg.data
-    final = train(data, cfg.out, config)
-    print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in final.items()))
+    print(metrics_line(train(data, cfg.out, train_config(PPNTrainConfig, cfg))))
 
 
 if __name__ == "__main__":

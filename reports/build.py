@@ -22,8 +22,8 @@ import yaml
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.results import find_runs
-from more.scenes import build_cases
+from more.evaluation.results import find_runs
+from pipelines.compose import case_suite
 from reports import fig_ablation, fig_per_case, fig_ppn_io, fig_ppn_labels, fig_tree, paper
 from reports.tables import (
     frame_markdown,
@@ -156,7 +156,7 @@ def _networks(cfg: DictConfig, out: Path) -> list[str]:
             lines.append(f"- {name} (`{path}`): {_flat(json.loads(path.read_text()))}")
     lines.append("")
     if Path(cfg.ppn, "model.pt").is_file():
-        case = build_cases(cfg.figure_case, 1)[0]
+        case = case_suite(cfg.figure_case, 1)[0]
         fig_ppn_io.draw(case, Path(cfg.ppn), out / "fig_ppn_io.png")
         planner = instantiate(cfg.tree.planner, budget=int(cfg.tree.budget))
         root, path = fig_tree.search_tree(case, planner, instantiate(cfg.grasp), int(cfg.tree.seed))

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import numpy as np
 
-from more.metrics import per_case
-from more.results import RunDir
+from more.evaluation.metrics import per_case
+from more.evaluation.results import RunDir
 from reports.plotting import colour, plt, save
 
 
 def draw(runs: Sequence[RunDir], column: str, ylabel: str, title: str, out: Path) -> Path:
-    """``column`` of ``more.metrics.per_case`` (``actions`` or ``time_s``) per case and method."""
+    """``column`` of ``more.evaluation.metrics.per_case`` (``actions`` or ``time_s``) per case and method."""
     tables = {r.label: per_case(r.episodes()) for r in runs}
     cases = sorted(set().union(*(t.index for t in tables.values())))
     x = np.arange(len(cases))

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from more.actions import sample_pushes
-from more.cases import Case
-from more.push.labels import PADDED, VALUE_MAX, ppn_input, start_in_push_frame, state_images
-from more.push.prior import geometry, load_model, score_pushes
-from more.sim.world import World
+from more.learning.ppn.labels import PADDED, VALUE_MAX, ppn_input, start_in_push_frame, state_images
+from more.learning.ppn.prior import geometry, load_model, score_pushes
+from more.world.cases import Case
+from more.world.pushes import sample_pushes
+from more.world.world import World
 from reports.plotting import plt, save
 
 PUSH_PX = 50

@@ -19,8 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
-from more.push.labels import PushGeometry, label_maps, ppn_input, start_in_push_frame  # noqa: E402
-from more.push.store import iter_shards  # noqa: E402
+from more.learning.ppn.labels import PushGeometry, label_maps, ppn_input, start_in_push_frame  # noqa: E402
+from more.learning.ppn.store import iter_shards  # noqa: E402
 
 
 def draw(data: Path, out: Path, record: int | None = None) -> Path:

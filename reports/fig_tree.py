@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
-from more.cases import Case
-from more.planner import TreePlanner
-from more.planning import PlanningModel
+from more.planning.model import PlanningModel
+from more.planning.planners import TreePlanner
 from more.search.types import Node
-from more.sim.world import World
+from more.world.cases import Case
+from more.world.world import World
 from reports.plotting import plt, save
 
 

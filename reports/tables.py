@@ -1,4 +1,4 @@
-"""The paper's tables rebuilt from evaluation runs (``more.results``), each with the paper's rows
+"""The paper's tables rebuilt from evaluation runs (``more.evaluation.results``), each with the paper's rows
 next to ours, and the issue's "must reach" checks. Every number is recomputed from episodes.csv."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from more.metrics import per_case
-from more.results import RunDir, find_runs, paired_difference, pick
+from more.evaluation.metrics import per_case
+from more.evaluation.results import RunDir, find_runs, paired_difference, pick
 from more.robot.scene import perception_summary
 from reports import paper
 
@@ -130,7 +130,7 @@ def real_checks(real_dir: Path, sim_dir: Path) -> list[tuple[str, bool | None, s
 
 
 def lifelong_table(rounds: pd.DataFrame) -> pd.DataFrame:
-    """The lifelong rounds (``runs/lifelong/rounds.csv``, ``more.lifelong``) with each round's change
+    """The lifelong rounds (``runs/lifelong/rounds.csv``, ``more.evaluation.lifelong``) with each round's change
     against round 0 (or the first row): ``actions_vs_0`` (difference in actions per case) and
     ``time_vs_0`` (ratio of time per case)."""
     t = rounds.sort_values("round").reset_index(drop=True).copy()

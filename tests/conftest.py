@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from more.scenes import PAPER_CASES
-from more.sim.world import World
+from more.world.suites import PAPER_CASES
+from more.world.world import World
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""Push candidate sampling (reference-facts §6) on synthetic segmentation images, no simulator."""
+"""Push candidate sampling (docs/REFERENCE.md §6) on synthetic segmentation images, no simulator."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import cv2
 import numpy as np
 import pytest
 
-from more.actions import Push, SamplerConfig, presence_map, sample_pushes
-from more.sim.observation import Observation
-from more.sim.workspace import WORKSPACE
+from more.world.observation import Observation
+from more.world.pushes import Push, SamplerConfig, presence_map, sample_pushes
+from more.world.workspace import WORKSPACE
 
 SIZE = 224
 

@@ -1,4 +1,4 @@
-"""Tests of more.sim.camera: real PyBullet TinyRenderer frames against the rasterised heightmap."""
+"""Tests of more.world.camera: real PyBullet TinyRenderer frames against the rasterised heightmap."""
 
 from __future__ import annotations
 
@@ -8,10 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from more import cases
-from more.cases import Case, CaseObject
-from more.sim.bullet import p
-from more.sim.camera import (
+from more.world import cases
+from more.world.bullet import p
+from more.world.camera import (
     LOOKING_DOWN,
     ORACLE,
     ORACLE_FAST,
@@ -25,9 +24,10 @@ from more.sim.camera import (
     render,
     zbuffer_to_depth,
 )
-from more.sim.gripper import PAD_GAP_OPEN
-from more.sim.workspace import WORKSPACE
-from more.sim.world import World
+from more.world.cases import Case, CaseObject
+from more.world.gripper import PAD_GAP_OPEN
+from more.world.workspace import WORKSPACE
+from more.world.world import World
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper-cases"
 

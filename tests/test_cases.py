@@ -11,10 +11,10 @@ import cv2
 import numpy as np
 import pytest
 
-from more import cases
-from more.cases import Case, CaseError, CaseObject
-from more.sim.blocks import PALETTE, SHAPES
-from more.sim.workspace import WORKSPACE
+from more.world import arrangements, cases, footprints
+from more.world.blocks import PALETTE, SHAPES
+from more.world.cases import Case, CaseError, CaseObject
+from more.world.workspace import WORKSPACE
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper-cases"
 PAPER_FILES = sorted(PAPER.glob("*/*.txt")) if PAPER.is_dir() else []
@@ -43,7 +43,7 @@ def test_paper_case_loads_with_blue_target(path: Path) -> None:
     assert len(case.objects) == len([x for x in path.read_text().splitlines() if x.strip()])
     blue = [i for i, o in enumerate(case.objects) if _is_blue(o)]
     if path.parent.name == "train" and path.name == "004.txt":
-        assert blue == [1]  # the documented anomaly (reference-facts §3): blue is on line 2
+        assert blue == [1]  # the documented anomaly (docs/REFERENCE.md §3): blue is on line 2
     else:
         assert blue == [0]
 
@@ -196,8 +196,8 @@ def _obj(shape: str, x: float, y: float, yaw: float = 0.0) -> CaseObject:
     (_obj("triangle", 0, 0), _obj("half-cube", 0.03, 0.0), 0.0),
 ])
 def test_footprint_distance(a: CaseObject, b: CaseObject, expected: float) -> None:
-    assert cases.footprint_distance(a, b) == pytest.approx(expected, abs=1e-12)
-    assert cases.footprint_distance(b, a) == pytest.approx(expected, abs=1e-12)
+    assert footprints.footprint_distance(a, b) == pytest.approx(expected, abs=1e-12)
+    assert footprints.footprint_distance(b, a) == pytest.approx(expected, abs=1e-12)
 
 
 def _raster_overlap(case: Case, px: float = 0.00025) -> int:
@@ -206,7 +206,7 @@ def _raster_overlap(case: Case, px: float = 0.00025) -> int:
     origin = np.array([b[0] for b in WORKSPACE.bounds[:2]])
     for o in case.objects:
         mask = np.zeros_like(counts)
-        for part in cases.footprint(o):
+        for part in footprints.footprint(o):
             cv2.fillPoly(mask, [np.round((part - origin) / px).astype(np.int32)], 1)
         counts += mask
     return int(counts.max())
@@ -220,17 +220,17 @@ def _check_generated(case: Case, gap: float) -> None:
     assert cases.loads(cases.dumps(case), name=case.name) == case  # the loader's checks accept it
     (x0, x1), (y0, y1), _ = WORKSPACE.bounds
     for o in objs:
-        assert o.position[2] == cases.REST_Z and o.euler[:2] == (0.0, 0.0)
-        pts = np.concatenate(cases.footprint(o))
+        assert o.position[2] == arrangements.REST_Z and o.euler[:2] == (0.0, 0.0)
+        pts = np.concatenate(footprints.footprint(o))
         assert pts[:, 0].min() >= x0 + 0.03 and pts[:, 0].max() <= x1 - 0.03
         assert pts[:, 1].min() >= y0 + 0.03 and pts[:, 1].max() <= y1 - 0.03
     for a, b in itertools.combinations(objs, 2):
-        assert cases.footprint_distance(a, b) >= gap - 1e-9
+        assert footprints.footprint_distance(a, b) >= gap - 1e-9
     assert _raster_overlap(case) == 1
 
 
 def test_easy_suite_is_valid_and_loose() -> None:
-    suite = cases.generate_suite(3, 5, "easy")
+    suite = arrangements.generate_suite(3, 5, "easy")
     assert [c.name for c in suite] == [f"easy-{i:03d}" for i in range(5)]
     for case in suite:
         assert 3 <= len(case.objects) <= 6
@@ -239,7 +239,7 @@ def test_easy_suite_is_valid_and_loose() -> None:
 
 
 def test_adversarial_suite_is_valid_and_tight() -> None:
-    suite = cases.generate_suite(3, 5, "adversarial")
+    suite = arrangements.generate_suite(3, 5, "adversarial")
     assert [c.name for c in suite] == [f"adv-{i:03d}" for i in range(5)]
     for case in suite:
         objs = case.objects
@@ -247,24 +247,24 @@ def test_adversarial_suite_is_valid_and_tight() -> None:
         _check_generated(case, gap=0.001)
         # every object slid in until it met an earlier one at its drawn gap (1-4 mm, 0.1 mm tolerance)
         for i in range(1, len(objs)):
-            nearest = min(cases.footprint_distance(objs[i], objs[j]) for j in range(i))
+            nearest = min(footprints.footprint_distance(objs[i], objs[j]) for j in range(i))
             assert 0.001 - 1e-9 <= nearest <= 0.004 + 1e-4 + 1e-9
-        touching = [o for o in objs[1:] if cases.footprint_distance(objs[0], o) <= 0.004 + 1e-4]
+        touching = [o for o in objs[1:] if footprints.footprint_distance(objs[0], o) <= 0.004 + 1e-4]
         assert len(touching) >= 3  # the target is surrounded, not merely near one neighbour
         assert math.dist(case.target.position[:2], WORKSPACE.center) <= 0.04
 
 
 def test_generators_are_seeded() -> None:
     for kind in ("easy", "adversarial"):
-        first = [cases.dumps(c) for c in cases.generate_suite(11, 3, kind)]
-        assert first == [cases.dumps(c) for c in cases.generate_suite(11, 3, kind)]
-        assert first != [cases.dumps(c) for c in cases.generate_suite(12, 3, kind)]
-        assert cases.generate_suite(11, 5, kind)[2] == cases.generate_suite(11, 3, kind)[2]
-    a = cases.generate_adversarial(np.random.default_rng(4), 8)
-    assert a == cases.generate_adversarial(np.random.default_rng(4), 8)
-    assert a != cases.generate_adversarial(np.random.default_rng(5), 8)
+        first = [cases.dumps(c) for c in arrangements.generate_suite(11, 3, kind)]
+        assert first == [cases.dumps(c) for c in arrangements.generate_suite(11, 3, kind)]
+        assert first != [cases.dumps(c) for c in arrangements.generate_suite(12, 3, kind)]
+        assert arrangements.generate_suite(11, 5, kind)[2] == arrangements.generate_suite(11, 3, kind)[2]
+    a = arrangements.generate_adversarial(np.random.default_rng(4), 8)
+    assert a == arrangements.generate_adversarial(np.random.default_rng(4), 8)
+    assert a != arrangements.generate_adversarial(np.random.default_rng(5), 8)
     with pytest.raises(ValueError):
-        cases.generate_suite(0, 1, "hard")  # type: ignore[arg-type]
+        arrangements.generate_suite(0, 1, "hard")  # type: ignore[arg-type]
 
 
 def test_accept_filter_retries_then_gives_up() -> None:
@@ -274,16 +274,16 @@ def test_accept_filter_retries_then_gives_up() -> None:
         seen.append(case)
         return len(seen) == 3
 
-    got = cases.generate_adversarial(np.random.default_rng(0), 6, accept=third)
+    got = arrangements.generate_adversarial(np.random.default_rng(0), 6, accept=third)
     assert len(seen) == 3 and got is seen[2] and seen[0] != seen[2]
     with pytest.raises(RuntimeError):
-        cases.generate_cluttered(np.random.default_rng(0), 4, accept=lambda c: False, max_tries=3)
+        arrangements.generate_cluttered(np.random.default_rng(0), 4, accept=lambda c: False, max_tries=3)
 
 
 def test_ten_object_case_is_fast() -> None:
     rng = np.random.default_rng(0)
     start = time.perf_counter()
     for _ in range(5):
-        cases.generate_adversarial(rng, 10)
+        arrangements.generate_adversarial(rng, 10)
     # target is well under 50 ms each; the bound is loose because the test machine is shared
     assert (time.perf_counter() - start) / 5 < 0.25

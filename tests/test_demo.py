@@ -12,8 +12,8 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
-from more.record import rerun_cli_env, rerun_executable
-from more.sim.config import SimConfig
+from more.viz import rerun_cli_env, rerun_executable
+from more.world.config import SimConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -27,7 +27,7 @@ def env() -> dict[str, str]:
 
 def test_config_composes_into_the_library_objects():
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("demo", overrides=["sim.push_speed=0.15", "max_actions=2", "planner.budget=4"])
+        cfg = compose("demo", overrides=["sim.push_speed=0.15", "episode.max_actions=2", "planner.budget=4"])
     sim = instantiate(cfg.sim)
     assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
     assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
@@ -55,5 +55,5 @@ def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
 
 
 def test_demo_with_recording_off_writes_no_rrd(tmp_path):
-    run_demo(tmp_path, "record=false", "max_actions=1", "planner.budget=2")
+    run_demo(tmp_path, "record=false", "episode.max_actions=1", "planner.budget=2")
     assert not list(tmp_path.glob("*.rrd"))

@@ -5,17 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from more.actions import Push
-from more.cases import Case, CaseObject
-from more.episode import EpisodeConfig, run_episode
-from more.grasp import AnalyticGrasp
-from more.planner import TreePlanner
-from more.planning import PlanningModel, reward
-from more.scenes import generated_suite
+from more.evaluation.episode import EpisodeConfig, run_episode
+from more.planning.model import PlanningModel, reward
+from more.planning.planners import TreePlanner
 from more.search import SearchConfig, SearchResult, SearchStats
 from more.search.types import Node, Step
-from more.sim.blocks import PALETTE
-from more.sim.world import World
+from more.world import AnalyticGrasp
+from more.world.blocks import PALETTE
+from more.world.cases import Case, CaseObject
+from more.world.pushes import Push
+from more.world.suites import generated_suite
+from more.world.world import World
 
 BLUE = tuple(c / 255 for c in PALETTE[0])
 GREY = tuple(c / 255 for c in PALETTE[5])

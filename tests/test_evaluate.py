@@ -1,4 +1,4 @@
-"""The evaluation contract: metrics as DESIGN §5 computes them, the CLI's CSVs and recordings,
+"""The evaluation contract: metrics as docs/DESIGN.md §5 computes them, the CLI's CSVs and recordings,
 resuming, and a Hydra multirun sweep."""
 
 from __future__ import annotations
@@ -14,12 +14,12 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
-from more import cases
-from more.cases import Case, CaseObject
-from more.metrics import EPISODE_COLUMNS, SUMMARY_COLUMNS, per_case, summarise
-from more.planner import TreePlanner
-from more.record import rerun_cli_env, rerun_executable
-from more.sim.blocks import PALETTE
+from more.evaluation.metrics import EPISODE_COLUMNS, SUMMARY_COLUMNS, per_case, summarise
+from more.planning.planners import TreePlanner
+from more.viz import rerun_cli_env, rerun_executable
+from more.world import cases
+from more.world.blocks import PALETTE
+from more.world.cases import Case, CaseObject
 
 ROOT = Path(__file__).resolve().parents[1]
 BLUE = tuple(c / 255 for c in PALETTE[0])

@@ -1,4 +1,4 @@
-"""Fan-out (more.fanout) of collection and evaluation: the local process pool and a local Ray instance
+"""Fan-out (more.infra.fanout) of collection and evaluation: the local process pool and a local Ray instance
 give the same dataset folder as one worker, evaluation with 2 workers the same episodes as serial, a
 dying worker is named and never hangs, a planner with a PPN prior pickles, and Hydra's launchers."""
 
@@ -20,23 +20,24 @@ import pytest
 from fanout_work import setup, work
 from hydra import compose, initialize_config_dir
 
-from more import cases
-from more.actions import sample_pushes
-from more.cases import Case, CaseObject
-from more.episode import EpisodeConfig
-from more.evaluation import evaluate
-from more.fanout import FanoutError, RayConfig, WorkerDied, fan_out, ray_session
-from more.grasp.analytic import AnalyticGrasp
-from more.nets.ppn import build_ppn
-from more.planner import TreePlanner
-from more.push.collect import Collector, collect, shard_specs
-from more.push.prior import PPNPrior
-from more.push.store import read_shard, shard_paths
-from more.scenes import training_suite
+from more.evaluation.collect import Collector, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig
+from more.evaluation.trials import evaluate
+from more.infra.dispatch import WorkerDied, WorkerError
+from more.infra.fanout import RayConfig, fan_out, ray_session
+from more.learning.ppn.net import build_ppn
+from more.learning.ppn.prior import PPNPrior
+from more.learning.ppn.store import read_shard, shard_paths
+from more.planning.planners import TreePlanner
 from more.search import SearchConfig
-from more.sim.blocks import PALETTE
-from more.sim.config import SimConfig
-from more.sim.world import World
+from more.world import cases
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.blocks import PALETTE
+from more.world.cases import Case, CaseObject
+from more.world.config import SimConfig
+from more.world.pushes import sample_pushes
+from more.world.suites import training_suite
+from more.world.world import World
 
 ROOT = Path(__file__).resolve().parents[1]
 BLUE = tuple(c / 255 for c in PALETTE[0])
@@ -125,7 +126,7 @@ def test_dead_local_worker_names_the_item_and_errors_surface():
         with pytest.raises(KeyError) as e:  # an exception in the work comes back as itself, item named
             list(fan_out(work, [0, 5], setup, (10,), workers=2, name=lambda x: f"item-{x}"))
         assert "in work item item-5" in e.value.__notes__[0]
-        with pytest.raises(FanoutError, match="failed to set up"):
+        with pytest.raises(WorkerError, match="failed to set up"):
             list(fan_out(work, [0, 1], setup, ("not an int", "extra"), workers=2))
 
 
@@ -142,7 +143,7 @@ def test_dead_ray_actor_names_the_item():
             with pytest.raises(KeyError) as e:
                 list(fan_out(work, [0, 5], setup, (10,), workers=2, executor="ray", name=lambda x: f"item-{x}"))
             assert "in work item item-5" in e.value.__notes__[0]
-            with pytest.raises(FanoutError, match="failed to set up"):
+            with pytest.raises(WorkerError, match="failed to set up"):
                 list(fan_out(work, [0], setup, ("one", "too many"), workers=1, executor="ray"))
             assert ray.is_initialized(), "a caller's Ray session is left as it was"
         assert not ray.is_initialized()

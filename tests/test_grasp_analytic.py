@@ -10,10 +10,10 @@ import cv2
 import numpy as np
 import pytest
 
-from more.cases import generate_suite
-from more.grasp import AnalyticGrasp
-from more.scenes import paper_cases
-from more.sim.observation import Observation
+from more.world import AnalyticGrasp
+from more.world.arrangements import generate_suite
+from more.world.observation import Observation
+from more.world.suites import paper_cases
 
 H = W = 224
 

@@ -13,21 +13,21 @@ import numpy as np
 import pytest
 import torch
 
-from more.cases import Case, CaseObject
-from more.grasp import AnalyticGrasp
-from more.grasp.data import (
+from more.learning.datasets import DatasetError
+from more.learning.gpn.data import (
     KIND_COLLISION,
     KIND_EXECUTED,
     KIND_MIRROR,
     CollectConfig,
-    DatasetError,
     collect,
     iter_shards,
     read_shard,
     shard_path,
 )
-from more.sim.blocks import PALETTE
-from more.sim.observation import Observation
+from more.world import AnalyticGrasp
+from more.world.blocks import PALETTE
+from more.world.cases import Case, CaseObject
+from more.world.observation import Observation
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = CollectConfig(objects=6, trials=6)
@@ -53,7 +53,7 @@ def test_labels_pair_each_grasp_with_its_mirror_and_collision_negatives(tmp_path
 
 def test_killed_collection_resumes_exactly(tmp_path):
     clean, killed = tmp_path / "clean", tmp_path / "killed"
-    code = ("import sys; from more.grasp.data import collect, CollectConfig; "
+    code = ("import sys; from more.learning.gpn.data import collect, CollectConfig; "
             "collect(sys.argv[1], 3, seed=1, config=CollectConfig(objects=6, trials=6), progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(killed)], cwd=ROOT)
     deadline = time.monotonic() + 120  # a test's own guard, not simulation logic
@@ -78,7 +78,7 @@ def test_corrupt_shard_names_the_file(tmp_path, world):
     path.write_bytes(path.read_bytes()[:200])
     with pytest.raises(DatasetError, match=path.name):
         list(iter_shards(tmp_path))
-    with pytest.raises(DatasetError, match="another config"):
+    with pytest.raises(DatasetError, match="other settings"):
         collect(tmp_path, 1, seed=0, config=CollectConfig(objects=5, trials=6), world=world, progress=False)
 
 
@@ -102,7 +102,7 @@ def test_orientation_i_closes_along_image_angle_i_pi_over_8(world):
 
 
 def test_augmentation_remaps_orientations_consistently(world):
-    from more.grasp.train import augment
+    from more.learning.gpn.train import augment
 
     world.load(_rect(math.pi / 8))
     obs = world.observe()

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from more.checkpoint import CheckpointError, load_checkpoint
-from more.grasp.data import CollectConfig, collect
-from more.grasp.gpn import GPNGrasp
-from more.grasp.train import TrainConfig, train
+from more.learning.checkpoint import CheckpointError, load_checkpoint
+from more.learning.gpn.data import CollectConfig, collect
+from more.learning.gpn.evaluator import GPNGrasp
+from more.learning.gpn.train import TrainConfig, train
 
 ROOT = Path(__file__).resolve().parents[1]
 # width 8 crashes in oneDNN's channels_last backward on this CPU (torch 2.13): 16 is the smallest used
@@ -43,7 +43,7 @@ def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
     assert json.loads((tmp_path / "metrics.json").read_text())["epoch"] == 6 == final["epoch"]
     for key in ("val_loss", "val_auc", "val_precision_08"):
         assert key in final
-    from more.grasp.data import drop_scene
+    from more.learning.gpn.data import drop_scene
 
     world.load(drop_scene(99, 5, CollectConfig(objects=6)))
     obs = world.observe()
@@ -54,7 +54,7 @@ def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
 
 
 def test_killed_training_resumes_from_its_checkpoint(data, tmp_path):
-    code = ("import sys; from more.grasp.train import TrainConfig, train; "
+    code = ("import sys; from more.learning.gpn.train import TrainConfig, train; "
             f"train(sys.argv[1], sys.argv[2], TrainConfig(model='gpn_fast', model_kwargs={SMALL!r}, epochs=40, "
             "batch_size=4, lr=3e-3, val_every=4), progress=False)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(data), str(tmp_path)], cwd=ROOT)
@@ -84,12 +84,12 @@ def test_corrupt_or_foreign_checkpoints_are_named(data, tmp_path):
 
 
 def test_gpn_evaluator_runs_an_episode(data, tmp_path, world):
-    from more.cases import Case, CaseObject
-    from more.episode import EpisodeConfig, run_episode
-    from more.grasp import AnalyticGrasp
-    from more.planner import TreePlanner
-    from more.sim.blocks import PALETTE
-    from more.sim.world import World
+    from more.evaluation.episode import EpisodeConfig, run_episode
+    from more.planning.planners import TreePlanner
+    from more.world import AnalyticGrasp
+    from more.world.blocks import PALETTE
+    from more.world.cases import Case, CaseObject
+    from more.world.world import World
 
     train(data, tmp_path, cfg(epochs=2), progress=False)
     case = Case((CaseObject("cube", tuple(c / 255 for c in PALETTE[0]), (0.5, 0.0, 0.0235), (0, 0, 0)),))
@@ -100,8 +100,8 @@ def test_gpn_evaluator_runs_an_episode(data, tmp_path, world):
 
 
 def test_held_out_evaluation_compares_evaluators(data, tmp_path, world):
-    from more.grasp import AnalyticGrasp
-    from more.grasp.evaluate import summarise, trial_grasps
+    from more.evaluation.gpn_eval import summarise, trial_grasps
+    from more.world import AnalyticGrasp
 
     train(data, tmp_path, cfg(epochs=1), progress=False)
     trials = trial_grasps({"analytic": AnalyticGrasp(), "gpn": GPNGrasp(str(tmp_path))}, 2, 77, targets=2,
@@ -114,7 +114,7 @@ def test_held_out_evaluation_compares_evaluators(data, tmp_path, world):
 
 
 def test_collection_can_explore_with_the_current_network(data, tmp_path, world):
-    from more.grasp.data import KIND_EXECUTED, drop_scene, iter_shards, per_object
+    from more.learning.gpn.data import KIND_EXECUTED, drop_scene, iter_shards, per_object
 
     train(data, tmp_path / "m", cfg(epochs=1), progress=False)
     gpn = GPNGrasp(str(tmp_path / "m"))

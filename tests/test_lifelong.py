@@ -16,18 +16,20 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
-from more.episode import EpisodeConfig
-from more.grasp.analytic import AnalyticGrasp
-from more.lifelong import COLUMNS, chain, round_arrangements, run_round
-from more.planner import TreePlanner
-from more.push.collect import Collector, collect, shard_specs
-from more.push.prior import load_model
-from more.push.store import DatasetError, shard_paths
-from more.push.train import PPNTrainConfig, PushData, train
-from more.scenes import training_suite
+from more.evaluation import lifelong
+from more.evaluation.collect import Collector, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig
+from more.evaluation.lifelong import COLUMNS, chain, round_arrangements, run_round
+from more.learning.datasets import DatasetError
+from more.learning.ppn.prior import load_model
+from more.learning.ppn.store import shard_paths
+from more.learning.ppn.train import PPNTrainConfig, PushData, train
+from more.planning.planners import TreePlanner
 from more.search import SearchConfig
-from more.sim.config import SimConfig
-from pipelines.lifelong import for_round, rounds_of, table_of, work_of
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.config import SimConfig
+from more.world.suites import training_suite
+from pipelines.lifelong import for_round, round_zero, work_of
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY_MODEL = {"width": 12, "fpn_channels": 12, "input_size": 64}
@@ -55,6 +57,10 @@ def overrides(r0: dict) -> list[str]:
             "collect.workers=1", "train.epochs=1", "train.batch_size=8", "evaluate.planner.budget=2",
             "evaluate.limit=1", f"evaluate.cases.folder={root / 'cases'}", f"round0.data={r0['data']}",
             f"round0.train=[{r0['ppn']}]", f"round0.eval={root / 'no-eval'}"]
+
+
+def rounds_of(cfg):
+    return lifelong.rounds(cfg.prev, list(cfg.data), cfg.root, int(cfg.rounds), int(cfg.round), cfg.out)
 
 
 def compose_lifelong(args: list[str]):
@@ -100,7 +106,8 @@ def test_a_round_extends_the_data_fine_tunes_and_evaluates(round0, round1):
 
 
 def test_rounds_table_has_round_0_and_the_round(round0, round1):
-    table = table_of(round1["cfg"], [round1["round"].out])
+    cfg = round1["cfg"]
+    table = lifelong.table(round_zero(cfg), [round1["round"].out], int(cfg.evaluate.trials))
     assert list(table.columns[:len(COLUMNS)]) == COLUMNS and list(table["round"]) == [0, 1]
     r0, r1 = table.iloc[0], table.iloc[1]
     assert (r0["planner_collect"], r1["planner_collect"]) == ("MCTS-8", "MORE-2")

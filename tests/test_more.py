@@ -1,4 +1,4 @@
-"""MORE's guided search (reference-facts §9) on a toy model with hand-computed trees, and on a
+"""MORE's guided search (docs/REFERENCE.md §9) on a toy model with hand-computed trees, and on a
 hand-built physical case through the real planning world."""
 
 from __future__ import annotations
@@ -11,14 +11,14 @@ from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 from test_search import GRASPABLE, ConstantPrior, TreeModel
 
-from more.cases import Case, CaseObject
-from more.grasp.analytic import AnalyticGrasp
-from more.planning import PlanningModel
+from more.planning.model import PlanningModel
 from more.search import SearchConfig, search
-from more.sim.blocks import PALETTE
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.blocks import PALETTE
+from more.world.cases import Case, CaseObject
 
 ROOT = Path(__file__).resolve().parents[1]
-MORE = dict(c=0.0, top_m=3, rollout="greedy", use_prior=True, max_depth=2, early_stop=True, early_after=-1)
+MORE = dict(c=0.0, top_m=3, rules="more", max_depth=2, early_stop=True, early_after=-1)
 
 
 def model() -> TreeModel:
@@ -68,7 +68,7 @@ def test_config_composes_to_the_reference_settings():
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("evaluate", overrides=["planner=more", "planner.budget=20"])
     s = instantiate(cfg.planner.search)
-    assert (s.c, s.top_m, s.rollout, s.use_prior, s.max_depth, s.early_after) == (0.0, 3, "greedy", True, 2, -1)
+    assert (s.c, s.top_m, s.rules, s.max_depth, s.early_after) == (0.0, 3, "more", 2, -1)
     assert cfg.out == "runs/evaluate/more-20" and cfg.planner.prior.model_dir == "runs/train_ppn/stage2"
 
 

@@ -12,18 +12,20 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from more.nets import (
+from more.learning.backbone import ResNetFPN
+from more.learning.gpn.net import (
+    COLOR_MEAN,
+    COLOR_STD,
+    RAW_ZERO,
     GPNFast,
     GPNPaper,
-    ResNetFPN,
     best_grasp,
     build_gpn,
     gpn_input,
     orientation_angles,
     rotate,
 )
-from more.nets.gpn import COLOR_MEAN, COLOR_STD, RAW_ZERO
-from more.sim.observation import Observation
+from more.world.observation import Observation
 
 # tiny configurations keep the whole file to a few seconds on 2 cores
 TINY_PAPER = dict(width=8, fpn_channels=16, head_channels=(16, 8, 8))
@@ -181,18 +183,22 @@ def test_gpn_paper_pads_with_raw_zero():
 # ---------------------------------------------------------------- models
 
 
-def test_gpn_fast_shape_finite_deterministic_and_symmetric():
-    x = torch.randn(2, 4, 224, 224)
-    torch.manual_seed(3)
-    a = build_gpn("gpn_fast").eval()
-    torch.manual_seed(3)
-    b = build_gpn("gpn_fast").eval()
-    assert isinstance(a, GPNFast)
+def built_twice(name: str, seed: int, x: torch.Tensor, **kwargs):
+    """The network ``name`` built twice from ``seed``; its outputs on ``x`` are finite and equal."""
+    torch.manual_seed(seed)
+    a = build_gpn(name, **kwargs).eval()
+    torch.manual_seed(seed)
+    b = build_gpn(name, **kwargs).eval()
     with torch.no_grad():
         ya, yb = a(x), b(x)
-    assert ya.shape == (2, 16, 224, 224)
-    assert torch.isfinite(ya).all()
-    assert torch.equal(ya, yb)
+    assert ya.shape == (len(x), 16, 224, 224) and torch.isfinite(ya).all() and torch.equal(ya, yb)
+    return a, ya
+
+
+def test_gpn_fast_shape_finite_deterministic_and_symmetric():
+    x = torch.randn(2, 4, 224, 224)
+    a, ya = built_twice("gpn_fast", 3, x)
+    assert isinstance(a, GPNFast)
     assert torch.equal(ya[:, :8], ya[:, 8:])  # i and i + 8 are the same jaw pose
     with torch.no_grad():
         y4 = build_gpn("gpn_fast", out_stride=4, tie_opposite=False).eval()(x[:1])
@@ -202,17 +208,8 @@ def test_gpn_fast_shape_finite_deterministic_and_symmetric():
 
 
 def test_gpn_paper_shape_finite_deterministic():
-    x = torch.randn(1, 4, 224, 224)
-    torch.manual_seed(5)
-    a = build_gpn("gpn_paper", **TINY_PAPER).eval()
-    torch.manual_seed(5)
-    b = build_gpn("gpn_paper", **TINY_PAPER).eval()
+    a, _ = built_twice("gpn_paper", 5, torch.randn(1, 4, 224, 224), **TINY_PAPER)
     assert isinstance(a, GPNPaper)
-    with torch.no_grad():
-        ya, yb = a(x), b(x)
-    assert ya.shape == (1, 16, 224, 224)
-    assert torch.isfinite(ya).all()
-    assert torch.equal(ya, yb)
     head = a.net.head
     kernels = [m.kernel_size for m in head.finger if isinstance(m, torch.nn.Conv2d)]
     assert kernels == [(13, 63), (13, 63), (1, 1), (1, 1)]

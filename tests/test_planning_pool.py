@@ -1,6 +1,6 @@
 """The parallel search on real PyBullet planning workers (``planner.workers``): a worker's transition
 is the serial model's bit for bit, a killed worker is replaced and its job re-run (same tree), and a
-pool out of retries fails the decision with ``WorkerError`` instead of hanging."""
+pool out of retries fails the decision with ``WorkerDied`` instead of hanging."""
 
 from __future__ import annotations
 
@@ -10,13 +10,14 @@ import signal
 import numpy as np
 import pytest
 
-from more.cases import generate_suite
-from more.grasp.analytic import AnalyticGrasp
-from more.planner import TreePlanner
-from more.planning import PlanningModel
-from more.planning_pool import SimulationPool, WorkerError, WorkerSpec
+from more.infra.dispatch import WorkerDied
+from more.planning.model import PlanningModel
+from more.planning.planners import TreePlanner
+from more.planning.pool import SimulationPool, WorkerSpec
 from more.search import SearchConfig
-from more.sim.world import World
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.arrangements import generate_suite
+from more.world.world import World
 
 CASE = generate_suite(0, 1, "adversarial")[0]
 SEARCH = SearchConfig(budget=12, max_depth=3, early_stop=False)
@@ -63,9 +64,10 @@ def test_parallel_decisions_are_deterministic_and_start_the_workers_once(worlds)
     planner = TreePlanner(budget=12, search=SEARCH, workers=2)
     try:
         first, model = decide(planner, worlds)
-        pool, pids = model.pool, model.pool.pids
+        pool = planner.pool_for(model)
+        pids = pool.pids
         again, later = decide(planner, worlds)
-        assert later.pool is pool and pool.pids == pids, "one pool for the whole run"
+        assert planner.pool_for(later) is pool and pool.pids == pids, "one pool for the whole run"
         assert tree(first) == tree(again) and first.action == again.action
         assert first.stats.iterations == 12 and model.simulated == first.stats.simulations
         for n in first.root.iter_nodes():
@@ -78,7 +80,7 @@ def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypat
     planner = TreePlanner(budget=12, search=SEARCH, workers=2)
     try:
         reference, model = decide(planner, worlds)
-        pool = model.pool
+        pool = planner.pool_for(model)
         calls = {"n": 0}
         real_submit = SimulationPool.submit
 
@@ -86,7 +88,7 @@ def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypat
             calls["n"] += 1
             if calls["n"] == 5:  # mid-search: the worker that takes the fifth job dies right after
                 armed = [True]
-                for worker in self._procs:
+                for worker in self._dispatch.processes:
                     def send_then_die(msg, worker=worker, original=worker.conn.send):
                         original(msg)
                         if armed.pop() if armed else False:
@@ -96,7 +98,7 @@ def test_a_killed_worker_is_replaced_and_the_tree_is_unchanged(worlds, monkeypat
 
         monkeypatch.setattr(SimulationPool, "submit", submit_and_kill)
         killed, later = decide(planner, worlds)
-        assert later.pool is pool and pool.restarts == 1 and calls["n"] > 5
+        assert planner.pool_for(later) is pool and pool.restarts == 1 and calls["n"] > 5
         assert tree(killed) == tree(reference) and killed.action == reference.action
     finally:
         planner.close()
@@ -107,11 +109,11 @@ def test_out_of_retries_fails_the_decision_cleanly(worlds):
     spec = WorkerSpec(planning.config, AnalyticGrasp(), PlanningModel(planning, AnalyticGrasp(),
                                                                       np.random.default_rng(0)).sampler, 1.0)
     with SimulationPool(spec, 2, retries=0) as pool:
-        model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0), pool=pool)
+        model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0))
         root = model.root(execution.snapshot())
         push = model.actions(root.state)[0]
         os.kill(pool.pids[1], signal.SIGKILL)
-        with pytest.raises(WorkerError, match="died .*0 retries allowed"):
+        with pytest.raises(WorkerDied, match="died .*0 retries allowed"):
             pool.run(planning.scene(), [(root.state.snapshot, push, 0, True)] * 2)
         # the pool is whole again: the next batch runs on fresh workers
         out = pool.run(planning.scene(), [(root.state.snapshot, push, 0, True)] * 2)
@@ -122,8 +124,9 @@ def test_a_job_that_raises_reports_the_workers_traceback(worlds):
     _, planning = worlds
     with SimulationPool(WorkerSpec(planning.config, AnalyticGrasp(), PlanningModel(
             planning, AnalyticGrasp(), np.random.default_rng(0)).sampler, 1.0), 1) as pool:
-        with pytest.raises(WorkerError, match="Traceback"):
+        with pytest.raises(Exception) as e:  # the job's own exception, the worker's traceback noted
             pool.run(planning.scene(), [(None, "not a push", 0, True)])
+        assert "worker traceback:\nTraceback" in "".join(getattr(e.value, "__notes__", []))
 
 
 def test_workers_config_composes_and_validates():
@@ -149,7 +152,7 @@ def test_evaluate_cli_with_planning_workers(tmp_path):
 
     import pandas as pd  # noqa: PLC0415
 
-    from more.cases import save  # noqa: PLC0415
+    from more.world.cases import save  # noqa: PLC0415
     from pipelines.evaluate import CONF  # noqa: PLC0415
 
     folder = tmp_path / "cases"
@@ -157,7 +160,7 @@ def test_evaluate_cli_with_planning_workers(tmp_path):
     save(CASE, folder / "case.txt")
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pipelines.evaluate", "planner=mcts", "planner.budget=4", "planner.workers=2",
-           "planner.search.max_depth=2", "cases=dir", f"cases.path={folder}", "trials=1", "max_actions=2",
+           "planner.search.max_depth=2", "cases=dir", f"cases.path={folder}", "trials=1", "episode.max_actions=2",
            "record=none", f"out={out}"]
     env = {**os.environ, "CI": "1", "DVC_NO_ANALYTICS": "1"}
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=os.path.dirname(CONF), env=env, timeout=600)

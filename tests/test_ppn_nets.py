@@ -3,8 +3,8 @@
 import torch
 from torch import nn
 
-from more.nets import count_parameters
-from more.nets.ppn import PPNFast, PPNPaper, build_ppn
+from more.learning.backbone import count_parameters
+from more.learning.ppn.net import PPNFast, PPNPaper, build_ppn
 
 
 def test_paper_ppn_matches_the_reference_layout():
@@ -46,8 +46,8 @@ def test_coarse_read_out_equals_the_upsampled_maps():
     of the full 320 x 320 upsampled output, windows at the frame's borders included."""
     import numpy as np  # noqa: PLC0415
 
-    from more.push.labels import PushGeometry, read_values  # noqa: PLC0415
-    from more.push.prior import score_pushes, window_values  # noqa: PLC0415
+    from more.learning.ppn.labels import PushGeometry, read_values  # noqa: PLC0415
+    from more.learning.ppn.prior import score_pushes, window_values  # noqa: PLC0415
 
     torch.manual_seed(0)
     m = build_ppn("ppn_fast").eval()
@@ -82,7 +82,7 @@ class _NoCoarse(nn.Module):
 def test_batchnorm_folding_keeps_the_outputs():
     import copy  # noqa: PLC0415
 
-    from more.nets.backbone import fuse_batchnorm  # noqa: PLC0415
+    from more.learning.backbone import fuse_batchnorm  # noqa: PLC0415
 
     torch.manual_seed(0)
     m = build_ppn("ppn_fast")

@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from more.push.store import read_shard, shard_paths
+from more.learning.ppn.store import read_shard, shard_paths
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY = ["cases.n_cases=3", "cases.min_objects=5", "cases.max_objects=6", "switches=[0,1]", "planner.budget=12",

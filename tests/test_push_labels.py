@@ -1,9 +1,9 @@
-"""PPN frame and labels (reference-facts §10) against hand-computed maps."""
+"""PPN frame and labels (docs/REFERENCE.md §10) against hand-computed maps."""
 
 import numpy as np
 import pytest
 
-from more.push.labels import (
+from more.learning.ppn.labels import (
     COLLISION_WEIGHT,
     OFFSET,
     PADDED,

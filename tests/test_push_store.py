@@ -5,10 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from more.actions import Push
-from more.push.store import DatasetError, ShardWriter, iter_shards, read_shard, shard_paths, write_manifest
+from more.learning.datasets import DatasetError
+from more.learning.ppn.store import ShardWriter, iter_shards, read_shard, shard_paths, write_manifest
 from more.search.types import Node, Step
-from more.sim.observation import Observation
+from more.world.observation import Observation
+from more.world.pushes import Push
 
 
 def obs(k: int) -> Observation:

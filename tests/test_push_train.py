@@ -14,19 +14,19 @@ import torch
 from hydra import compose, initialize_config_dir
 from torch import nn
 
-from more.checkpoint import CheckpointError
-from more.episode import EpisodeConfig
-from more.grasp.analytic import AnalyticGrasp
-from more.nets.ppn import build_ppn
-from more.planner import TreePlanner
-from more.push.collect import Collector, collect, shard_specs
-from more.push.labels import PushGeometry
-from more.push.prior import PPNPrior, load_model, score_pushes
-from more.push.train import PPNTrainConfig, PushData, agreement, random_hit_rate, train, weighted_loss
-from more.record import rerun_cli_env
-from more.scenes import training_suite
+from more.evaluation.collect import Collector, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig
+from more.learning.checkpoint import CheckpointError
+from more.learning.ppn.labels import PushGeometry
+from more.learning.ppn.net import build_ppn
+from more.learning.ppn.prior import PPNPrior, load_model, score_pushes
+from more.learning.ppn.train import PPNTrainConfig, PushData, agreement, random_hit_rate, train, weighted_loss
+from more.planning.planners import TreePlanner
 from more.search import SearchConfig
-from more.sim.config import SimConfig
+from more.viz import rerun_cli_env
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.config import SimConfig
+from more.world.suites import training_suite
 
 ROOT = Path(__file__).resolve().parents[1]
 TINY_MODEL = {"width": 12, "fpn_channels": 12, "input_size": 64}
@@ -169,14 +169,14 @@ def test_ppn_and_more_planners_run_an_episode_through_the_evaluate_cli(planner, 
     assert PPNPrior(model_dir, device="cpu").model.input_size == 64
     cases_dir = tmp_path / "cases"
     cases_dir.mkdir()
-    from more.cases import save  # noqa: PLC0415
+    from more.world.cases import save  # noqa: PLC0415
 
     for case in training_suite(seed=9, n_cases=1, min_objects=5, max_objects=5):
         save(case, cases_dir / f"{case.name}.txt")
     out = tmp_path / "eval"
     budget = 0 if planner == "ppn" else 3
     args = [f"planner={planner}", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
-            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "max_actions=4"]
+            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "episode.max_actions=4"]
     if planner == "more":
         args.append(f"planner.budget={budget}")
     r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=rerun_cli_env(),

@@ -1,4 +1,4 @@
-"""Tests of more.record: a synthetic episode and search tree written to .rrd, checked by rerun's CLI."""
+"""Tests of more.viz: a synthetic episode and search tree written to .rrd, checked by rerun's CLI."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from more.record import (
+from more.viz import (
     NullRecorder,
     Recorder,
     TreeNode,
@@ -23,7 +23,7 @@ from more.record import (
     rc_to_xy,
     rerun_cli_env,
 )
-from more.sim.observation import Observation
+from more.world.observation import Observation
 
 RERUN = Path(sys.executable).parent / "rerun"
 
@@ -179,7 +179,7 @@ def test_null_recorder_writes_nothing_and_matches_api(tmp_path: Path) -> None:
 
 def test_import_is_cheap_and_null_recorder_never_imports_rerun() -> None:
     code = (
-        "import sys, more.record as r\n"
+        "import sys, more.viz as r\n"
         "n = r.make_recorder(None); n.log_scalars(0, q=1.0); n.close()\n"
         "assert 'rerun' not in sys.modules, 'rerun imported'\n"
     )

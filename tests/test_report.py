@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
-from more.results import ablation_table, find_runs, paired_difference, pick
+from more.evaluation.results import ablation_table, find_runs, paired_difference, pick
 from reports import paper
 from reports.build import build
 from reports.tables import lifelong_markdown, lifelong_table, markdown, must_reach, results_table, table_runs

@@ -15,9 +15,7 @@ from conftest import paper_files, require
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
-from more.cases import Case, CaseObject, generate_adversarial, load
-from more.grasp.analytic import AnalyticGrasp
-from more.planner import TreePlanner
+from more.planning.planners import TreePlanner
 from more.robot.base import Frame
 from more.robot.check import check_perception
 from more.robot.evaluation import evaluate_robot
@@ -26,10 +24,13 @@ from more.robot.safety import SafetyEnvelope, SafetyError
 from more.robot.scene import PERCEPTION_COLUMNS, BeliefWorld, PerceivedScene, perception_summary, score
 from more.robot.sim_real import Perturbation, SimRealRobot, TrueObject
 from more.search import SearchConfig
-from more.sim.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
-from more.sim.camera import REALSENSE_D455
-from more.sim.config import SimConfig
-from more.sim.world import World
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.arrangements import generate_adversarial
+from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
+from more.world.camera import REALSENSE_D455
+from more.world.cases import Case, CaseObject, load
+from more.world.config import SimConfig
+from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 RGB = [tuple(c / 255 for c in col) for col in PALETTE]
@@ -163,7 +164,7 @@ def test_resized_blocks_are_built_at_their_size():
     assert SHAPES["cylinder"].scaled(1.1, 0.9).half_extents[0] == pytest.approx(0.022)
     case = Case((CaseObject("concave", RGB[0], (0.5, 0.0, 0.0235), (0, 0, 0)),
                  CaseObject("cube", RGB[1], (0.6, 0.1, 0.0235), (0, 0, 0))))
-    from more.sim.bullet import p
+    from more.world.bullet import p
 
     def widths(w: World) -> np.ndarray:
         boxes = [p.getAABB(b.body, physicsClientId=w.client) for b in w.blocks]
@@ -215,7 +216,7 @@ def test_real_eval_config_composes(overrides):
         if overrides == ["robot/perturbation=none"]:
             assert robot.perturbation == Perturbation.none()
         if overrides != ["robot=ur5e"]:
-            assert robot.camera == REALSENSE_D455  # the calibrated camera: reference-facts §4's D455
+            assert robot.camera == REALSENSE_D455  # the calibrated camera: docs/REFERENCE.md §4's D455
     finally:
         robot.close()
     assert isinstance(instantiate(cfg.perception, _convert_="all"), PerceptionConfig)

@@ -14,20 +14,18 @@ import pytest
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from more.cases import Case, CaseObject
 from more.robot.base import Frame, PushResult
-from more.robot.safety import SafetyEnvelope, SafetyError
-from more.robot.ur5e import (
+from more.robot.calibration import (
     Calibration,
     CalibrationError,
-    Command,
-    UR5eRobot,
     load_calibration,
     nominal_calibration,
-    rotation_matrix,
-    rotation_vector,
     save_calibration,
 )
+from more.robot.rotations import rotation_matrix, rotation_vector
+from more.robot.safety import SafetyEnvelope, SafetyError
+from more.robot.ur5e import Command, UR5eRobot
+from more.world.cases import Case, CaseObject
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "robot"
 

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from more import cases
-from more.grasp import AnalyticGrasp
-from more.scenes import generated_cases
+from more.world import AnalyticGrasp, cases
+from more.world.suites import generated_cases
 
 
 def test_generated_suite_is_written_reused_and_regenerated_on_change(tmp_path, world):
@@ -29,7 +28,8 @@ def test_generated_suite_is_written_reused_and_regenerated_on_change(tmp_path, w
 def test_simple_suite_is_a_small_tight_packing_whose_target_needs_a_push(tmp_path, world):
     from hydra import compose, initialize_config_dir  # noqa: PLC0415
 
-    from more.scenes import build_cases, suite  # noqa: PLC0415
+    from more.world.suites import suite  # noqa: PLC0415
+    from pipelines.compose import case_suite  # noqa: PLC0415
 
     two = suite("simple", 2, 0, str(tmp_path / "two"))
     assert [c.name for c in two] == ["simple-000", "simple-001"]
@@ -41,5 +41,5 @@ def test_simple_suite_is_a_small_tight_packing_whose_target_needs_a_push(tmp_pat
     conf = str(__import__("pathlib").Path(__file__).resolve().parents[1] / "conf")
     with initialize_config_dir(config_dir=conf, version_base="1.3"):
         cfg = compose("evaluate", overrides=["cases=simple", f"cases.folder={tmp_path / 'one'}"])
-    one = build_cases(cfg.cases, limit=1)
+    one = case_suite(cfg.cases, limit=1)
     assert len(one) == 1 and cases.dumps(one[0]) == cases.dumps(two[0])

@@ -75,7 +75,7 @@ def random_tree() -> TreeModel:
 def test_one_worker_through_submit_and_collect_is_the_serial_search(cfg):
     for make in (golden_model, random_tree, guided_model):
         serial, one = make(), batched(make(), 1)
-        prior = PRIOR if cfg.get("use_prior") else None
+        prior = PRIOR if cfg.get("rules") == "more" else None
         a = search(serial, serial.start(), SearchConfig(**cfg), np.random.default_rng(3), prior)
         b = search(one, one.start(), SearchConfig(**cfg), np.random.default_rng(3), prior)
         assert signature(a) == signature(b) and a.action == b.action and serial.calls == one.calls

@@ -8,13 +8,12 @@ import numpy as np
 import pytest
 from conftest import paper_files, require
 
-from more import cases
-from more.cases import Case, CaseObject
-from more.grasp import AnalyticGrasp
-from more.scenes import generated_suite
-from more.sim.blocks import PALETTE, SHAPES
-from more.sim.bullet import p
-from more.sim.world import Snapshot, World
+from more.world import AnalyticGrasp, cases
+from more.world.blocks import PALETTE, SHAPES
+from more.world.bullet import p
+from more.world.cases import Case, CaseObject
+from more.world.suites import generated_suite
+from more.world.world import Snapshot, World
 
 BLUE = tuple(c / 255 for c in PALETTE[0])
 GREY = tuple(c / 255 for c in PALETTE[5])
@@ -190,7 +189,7 @@ def test_pybullet_import_prints_nothing_on_stdout():
     import subprocess
     import sys
 
-    out = subprocess.run([sys.executable, "-c", "import more.sim.world; more.sim.world.World().close()"],
+    out = subprocess.run([sys.executable, "-c", "import more.world.world; more.world.world.World().close()"],
                          capture_output=True, text=True, check=True)
     assert out.stdout == ""
 
@@ -198,13 +197,13 @@ def test_pybullet_import_prints_nothing_on_stdout():
 def test_push_candidates_on_the_paper_cases_match_the_reference_count(world):
     files = paper_files("simple")
     require(files)
-    from more.actions import sample_pushes
+    from more.world.pushes import sample_pushes
 
     rng = np.random.default_rng(0)
     counts = []
     for path in files:
         world.load(cases.load(path))
         counts.append(len(sample_pushes(world.observe(), rng)))
-    # reference-facts §6: 16-38 candidates per state, mean 22.8, on the paper's test cases
+    # docs/REFERENCE.md §6: 16-38 candidates per state, mean 22.8, on the paper's test cases
     assert 12 <= min(counts) and max(counts) <= 45
     assert 16 <= np.mean(counts) <= 30

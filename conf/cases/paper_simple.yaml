@@ -1,3 +1,3 @@
 # The paper's 10 simple cases (Table II), read from ../shared/paper-cases/simple when present.
-_target_: more.scenes.paper_suite
+_target_: more.world.suites.paper_suite
 folder: simple

@@ -1,3 +1,3 @@
 # The paper's 63 training arrangements, read from ../shared/paper-cases/train when present.
-_target_: more.scenes.paper_suite
+_target_: more.world.suites.paper_suite
 folder: train

@@ -1,7 +1,7 @@
-# Analytic graspability (more/grasp/analytic.py): the GPN's post-checks without a network.
-_target_: more.grasp.analytic.AnalyticGrasp
+# Analytic graspability (more/world/analytic_grasp.py): the GPN's post-checks without a network.
+_target_: more.world.analytic_grasp.AnalyticGrasp
 config:
-  _target_: more.grasp.analytic.AnalyticGraspConfig
+  _target_: more.world.analytic_grasp.AnalyticGraspConfig
   finger_inner: 19
   finger_outer: 31
   finger_half_width: 5

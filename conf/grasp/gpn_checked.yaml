@@ -1,6 +1,6 @@
-# The trained grasp network with the analytic post-checks of reference-facts §7 plus the friction-cone
+# The trained grasp network with the analytic post-checks of docs/REFERENCE.md §7 plus the friction-cone
 # face test (post_checks: reference = the reference's checks only; none = target pixels only).
-_target_: more.grasp.gpn.GPNGrasp
+_target_: more.learning.gpn.evaluator.GPNGrasp
 model_dir: runs/train_gpn
 post_checks: stable
 device: auto

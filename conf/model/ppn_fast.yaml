@@ -1,3 +1,3 @@
-# CPU default push network (more/nets/ppn.py: PPNFast): half resolution, narrow ResNet-18-FPN.
+# CPU default push network (more/learning/ppn/net.py: PPNFast): half resolution, narrow ResNet-18-FPN.
 name: ppn_fast
 kwargs: {}

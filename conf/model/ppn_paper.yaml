@@ -1,3 +1,3 @@
-# The paper's push network (more/nets/ppn.py: PPNPaper): ResNet-34-FPN at 320, for GPU use.
+# The paper's push network (more/learning/ppn/net.py: PPNPaper): ResNet-34-FPN at 320, for GPU use.
 name: ppn_paper
 kwargs: {}

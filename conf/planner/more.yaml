@@ -1,22 +1,21 @@
-# MORE (reference-facts §9): the same search with the trained PPN as prior: C = 0, Q_guide over the
+# MORE (docs/REFERENCE.md §9): the same search with the trained PPN as prior: C = 0, Q_guide over the
 # best 3 returns (+ a placeholder 0) and the prior, expansion in the prior's order, greedy rollouts,
 # final choice Q_best = prior + max return, early stop always on.
-_target_: more.planner.TreePlanner
+_target_: more.planning.planners.TreePlanner
 name: more
 budget: 10            # N_max iterations per decision (the paper's MORE-10/20/50)
 workers: 1            # planning processes: > 1 searches in parallel (one PyBullet world each, started once per run)
 search:
   _target_: more.search.SearchConfig
+  rules: more          # the rule set (more/search/rules.py)
   max_depth: 2        # pushes per branch: the reference code's 2 produced the paper's numbers (paper text: 3)
   c: 0.0
   top_m: 3
   discount: 0.5
-  rollout: greedy
-  use_prior: true
   prior_max: 1.2      # eta: priors clipped to [0, 1.2]
   early_stop: true
   early_after: -1
 prior:
-  _target_: more.push.prior.PPNPrior
+  _target_: more.learning.ppn.prior.PPNPrior
   model_dir: runs/train_ppn/stage2   # a train_ppn output folder (model.json + model.pt)
   device: auto

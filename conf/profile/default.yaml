@@ -9,10 +9,10 @@ train_gpn:
 gpn_eval:
   scenes: 10            # held-out scenes of the grasp-evaluator comparison (seed 1000)
 collect_push:
-  arrangements: 30      # seeded training arrangements (more.scenes.training_suite)
+  arrangements: 30      # seeded training arrangements (more.world.suites.training_suite)
   switches: "[0,1,2,3,4]"   # object k made the target (a Hydra list, passed as text)
   trials: 1
-  budget: 300           # N_max per decision while collecting (reference-facts §8)
+  budget: 300           # N_max per decision while collecting (docs/REFERENCE.md §8)
   workers: 2
 train_ppn:
   model: ppn_fast

@@ -1,4 +1,4 @@
-# Hand-eye calibration for more.robot.ur5e.load_calibration (metres; YAML or JSON).
+# Hand-eye calibration for more.robot.calibration.load_calibration (metres; YAML or JSON).
 # world_from_camera: 4x4, world = robot base frame (z up, table top z = 0), camera frame OpenCV
 # (x right, y down, z forward). This example is the nominal D455 pose: 0.7 m above (0.5, 0), looking down,
 # image columns along world +y, rows along world +x.

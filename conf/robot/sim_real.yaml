@@ -5,7 +5,7 @@ defaults:
   - _self_
 
 _target_: more.robot.sim_real.SimRealRobot
-# camera: the calibrated camera, more.sim.camera.REALSENSE_D455 (reference-facts §4) unless given
+# camera: the calibrated camera, more.world.camera.REALSENSE_D455 (docs/REFERENCE.md §4) unless given
 envelope:
   _target_: more.robot.safety.SafetyEnvelope
   x: [0.17, 0.83]        # workspace x 0.276..0.724 plus a push length and 1 cm: a push may end past the edge

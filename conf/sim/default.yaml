@@ -1,5 +1,5 @@
-# Simulation settings (more/sim/config.py documents each; sources: reference-facts §1, §5, DESIGN §3).
-_target_: more.sim.config.SimConfig
+# Simulation settings (more/world/config.py documents each; sources: docs/REFERENCE.md §1, §5, docs/DESIGN.md §3).
+_target_: more.world.config.SimConfig
 gui: false
 visuals: false
 time_step: 0.004166666666666667

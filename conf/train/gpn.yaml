@@ -1,4 +1,4 @@
-# Training of the grasp network (more/grasp/train.py: TrainConfig documents each field).
+# Training of the grasp network (more/learning/gpn/train.py: TrainConfig documents each field).
 epochs: 30
 batch_size: 8
 optimizer: adam       # the reference: sgd, lr 5e-5, momentum 0.9, weight_decay 2e-5 (see README)

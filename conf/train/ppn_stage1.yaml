@@ -1,4 +1,4 @@
-# PPN training stage 1 (more/push/train.py: PPNTrainConfig documents each field): from scratch.
+# PPN training stage 1 (more/learning/ppn/train.py: PPNTrainConfig documents each field): from scratch.
 # The paper's values except epochs (paper: 50), which the default profile scales to this CPU.
 epochs: 5
 batch_size: 8

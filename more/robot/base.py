@@ -4,8 +4,8 @@ What a planner may know of reality is exactly what ``Robot`` gives: RGB-D frames
 calibration, and whether a grasp held something. No backend hands out object poses; the simulated
 stand-in for reality (``more.robot.sim_real``) keeps its own only for scoring perception afterwards.
 
-World frame: the robot base frame, z up, table top at z = 0, workspace as ``more.sim.workspace``
-(the paper's arm stands at the origin in front of the workspace, reference-facts §5).
+World frame: the robot base frame, z up, table top at z = 0, workspace as ``more.world.workspace``
+(the paper's arm stands at the origin in front of the workspace, docs/REFERENCE.md §5).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 from more.robot.safety import SafetyEnvelope
 
 if TYPE_CHECKING:
-    from more.cases import Case
+    from more.world.cases import Case
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ class Robot(Protocol):
     def push(self, start: tuple[float, float], end: tuple[float, float]) -> PushResult:
         """Push in a straight line from ``start`` to ``end`` (x, y, metres, world) with the closed
         fingers side by side across the push direction, fingertips ``envelope.push_z`` above the table
-        (reference-facts §5 PUSH), then return home."""
+        (docs/REFERENCE.md §5 PUSH), then return home."""
         ...
 
     def grasp(self, position: tuple[float, float, float], yaw: float) -> bool:

@@ -17,10 +17,10 @@ from pathlib import Path
 import pandas as pd
 from tqdm import tqdm
 
-from more.cases import Case, load_dir
 from more.robot.perception import PerceptionConfig, perceive
 from more.robot.scene import PERCEPTION_COLUMNS, perception_summary, score
 from more.robot.sim_real import Perturbation, SimRealRobot
+from more.world.cases import Case, load_dir
 
 
 def check_perception(cases: Sequence[Case], robot: SimRealRobot, perception: PerceptionConfig | None = None,

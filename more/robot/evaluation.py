@@ -1,6 +1,6 @@
 """The robot stage's evaluation: every case x trial through a ``Robot``, planning on perception.
 
-Same trials, seeds, resume log and CSVs as ``more.evaluation`` (``plan_s`` is planning only; the
+Same trials, seeds, resume log and CSVs as ``more.evaluation.trials`` (``plan_s`` is planning only; the
 execution time holds the robot's motions, the captures and perception), plus ``perception.csv``
 (``more.robot.scene.PERCEPTION_COLUMNS``) when the robot can be scored (the simulated reality).
 A trial's perception rows are appended to ``perception.jsonl`` before its episode row, so a trial
@@ -15,16 +15,18 @@ from pathlib import Path
 
 import pandas as pd
 
-from more.cases import Case
-from more.episode import Episode, EpisodeConfig, run_episode
-from more.evaluation import run_trials, trial_seed, write_csv, write_json
-from more.grasp.base import GraspEvaluator
-from more.planner import Planner
-from more.record import NullRecorder, Recorder
+from more.evaluation.episode import Episode, EpisodeConfig, run_episode
+from more.evaluation.trials import run_trials
+from more.infra.atomic import write_csv, write_json
+from more.infra.seeding import trial_seed
+from more.planning.planners import Planner
 from more.robot.base import Robot
 from more.robot.perception import PerceptionConfig
 from more.robot.scene import PERCEPTION_COLUMNS, BeliefWorld, PerceivedScene, perception_summary
-from more.sim.config import SimConfig
+from more.viz import NullRecorder, Recorder
+from more.world.cases import Case
+from more.world.config import SimConfig
+from more.world.grasp import GraspEvaluator
 
 
 def evaluate_robot(cases: Sequence[Case], planner: Planner, robot: Robot, sim: SimConfig, grasp: GraspEvaluator,
@@ -51,8 +53,8 @@ def evaluate_robot(cases: Sequence[Case], planner: Planner, robot: Robot, sim: S
     if truth is not None:
         wanted = {(c.name, t, trial_seed(seed, c.name, t)) for c in cases for t in range(trials)}
         rows = _perception_rows(log, wanted)
-        write_csv(pd.DataFrame(rows, columns=PERCEPTION_COLUMNS), out / "perception.csv")
-        write_json(perception_summary(rows), out / "perception.json")
+        write_csv(out / "perception.csv", pd.DataFrame(rows, columns=PERCEPTION_COLUMNS))
+        write_json(out / "perception.json", perception_summary(rows))
     return table
 
 

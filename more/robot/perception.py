@@ -1,14 +1,14 @@
 """Perception for the robot stage: RGB-D frame -> the blocks on the table, shape and planar pose.
 
 1. The frame's point cloud (calibrated intrinsics and extrinsics) is binned into a top-down
-   heightmap over the workspace plus a margin (``more.sim.camera.heightmap_from_rgbd``, highest
+   heightmap over the workspace plus a margin (``more.world.camera.heightmap_from_rgbd``, highest
    point wins), so blocks overhanging the edge are seen whole.
 2. Foreground = cells higher than ``min_height`` above the table; tops = higher than
    ``top_height`` (blocks are 4.5 cm tall; the camera sees the sides of blocks away from its axis).
 3. Colour: each foreground cell takes the palette colour it is closest to once that colour is
    scaled by the best shading gain in ``gain`` (a top face renders at ~0.94 of its albedo, rounded
    tops darker towards their rim), or none when no colour is close (block sides, mixed edge cells).
-   The target is the blue one (``more.sim.blocks.TARGET_RGB``).
+   The target is the blue one (``more.world.blocks.TARGET_RGB``).
 4. Each connected region of one colour is explained by known footprints: every shape at every
    ``yaw_step`` is correlated with a weight image (+1 on the region, 0 on colourless foreground,
    ``-outside_weight`` elsewhere); the best placement is refined to sub-mm and sub-degree by a pattern
@@ -17,7 +17,7 @@
    first, ranked by how much of its outline lies on the region's outline, and keeps the set of blocks
    that explains the region best at ``block_cost`` per block.
 
-Footprints are drawn with the project's one rasteriser (``more.sim.heightmap.rasterise``), so the
+Footprints are drawn with the project's one rasteriser (``more.world.heightmap.rasterise``), so the
 fitted pose is the pose whose heightmap matches the observed one.
 """
 
@@ -30,13 +30,15 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from more.cases import REST_Z, Case, CaseObject, footprint_distance
 from more.robot.base import Frame
-from more.sim.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
-from more.sim.camera import RGBD, Camera, heightmap_from_rgbd
-from more.sim.heightmap import PlacedBlock, rasterise
-from more.sim.observation import Observation
-from more.sim.workspace import WORKSPACE, Workspace
+from more.world.arrangements import REST_Z
+from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
+from more.world.camera import RGBD, Camera, heightmap_from_rgbd
+from more.world.cases import Case, CaseObject
+from more.world.footprints import footprint_distance
+from more.world.heightmap import PlacedBlock, rasterise
+from more.world.observation import Observation
+from more.world.workspace import WORKSPACE, Workspace
 
 SYMMETRY = {"cube": 4, "rect": 2, "half-cube": 2, "cylinder": 0, "triangle": 1, "concave": 1, "half-cylinder": 1}
 """Rotational symmetry order of each footprint (0: round); a yaw is defined modulo 2 pi / order."""

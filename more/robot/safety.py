@@ -24,7 +24,7 @@ class SafetyEnvelope:
             a push length (0.10 m) and 1 cm, since a sampled push may end beyond the edge.
         z: fingertip height range, metres above the table (lowest: the push / grasp depth; highest:
             the approach height).
-        max_push: longest push, metres (pushes are 0.10 m, reference-facts §6).
+        max_push: longest push, metres (pushes are 0.10 m, docs/REFERENCE.md §6).
         max_speed: fastest tool speed, m/s. max_acceleration: m/s^2.
         push_z: the fingertip height of a push, metres above the table (§5: 1 cm).
     """

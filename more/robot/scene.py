@@ -1,6 +1,6 @@
 """Plan on what the camera saw: the robot stage's execution side and its planning world.
 
-``more.episode.run_episode`` drives an execution world and a planning world. On the robot:
+``more.evaluation.episode.run_episode`` drives an execution world and a planning world. On the robot:
 
 * ``PerceivedScene`` is the execution side: its actions go to a ``Robot``; after every action it
   captures a frame and perceives the blocks (``more.robot.perception``); its observation, snapshot
@@ -21,14 +21,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from more.cases import Case
 from more.robot.base import Robot
 from more.robot.perception import Detection, PerceptionConfig, perceive, to_case, yaw_error
 from more.robot.sim_real import TrueObject
-from more.sim.blocks import BlockShape
-from more.sim.observation import Observation
-from more.sim.workspace import WORKSPACE, Workspace
-from more.sim.world import ActionOutcome, Snapshot, World
+from more.world.blocks import BlockShape
+from more.world.cases import Case
+from more.world.observation import Observation
+from more.world.workspace import WORKSPACE, Workspace
+from more.world.world import ActionOutcome, Snapshot, World
 
 PERCEPTION_COLUMNS = ["case", "trial", "seed", "step", "object", "shape_true", "shape_est", "position_error_mm",
                       "yaw_error_deg", "fit", "detected", "on_table"]

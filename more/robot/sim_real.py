@@ -2,7 +2,7 @@
 
 Reality differs from the planner's model the way a lab does: every block's friction, mass and
 footprint are a little off, the camera sits slightly away from where its hand-eye calibration says,
-and its images carry RealSense-like noise (reference-facts §4: RGB N(0, 3), depth N(0, 3 mm)). The
+and its images carry RealSense-like noise (docs/REFERENCE.md §4: RGB N(0, 3), depth N(0, 3 mm)). The
 robot hands out frames and grasp outcomes only (``more.robot.base.Robot``); the true poses stay inside
 (``hidden_truth`` exists to score perception afterwards and is not part of the interface).
 """
@@ -14,14 +14,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from more.cases import Case
 from more.robot.base import Frame, Intrinsics, PushResult
 from more.robot.safety import SafetyEnvelope
-from more.sim.blocks import shape_from_file_name
-from more.sim.bullet import p
-from more.sim.camera import REALSENSE_D455, Camera, euler_to_matrix, render
-from more.sim.config import SimConfig
-from more.sim.world import World
+from more.world.blocks import shape_from_file_name
+from more.world.bullet import p
+from more.world.camera import REALSENSE_D455, Camera, euler_to_matrix, render
+from more.world.cases import Case
+from more.world.config import SimConfig
+from more.world.world import World
 
 
 @dataclass(frozen=True)

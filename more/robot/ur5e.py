@@ -7,7 +7,7 @@ the flange z axis), rotation as a rotation vector; the tool z axis points down.
 Yaw. ``grasp(yaw)``: the closing axis (the line the fingers travel on) is at world angle ``yaw`` from +x
 towards +y, taken modulo pi (the gripper is symmetric; this keeps the wrist near its middle). ``push``: the
 closed fingers sit side by side *across* the push, i.e. the closing axis is at ``atan2(dy, dx) + pi/2``
-(reference-facts §5 PUSH step 2). A closing axis at ``a`` means the tool rotation
+(docs/REFERENCE.md §5 PUSH step 2). A closing axis at ``a`` means the tool rotation
 ``Rz(a + yaw_offset) @ diag(1, -1, -1)``: ``yaw_offset`` is the closing axis' angle in the tool's own x-y
 plane (0: the fingers close along tool x; pi/2: along tool y). Check it by jogging before real grasps.
 
@@ -26,139 +26,25 @@ Real arm: ``robot.dry_run=false robot.host=<ip> robot.calibration=<file>``.
 
 from __future__ import annotations
 
-import json
 import math
 import socket
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import yaml
 
 from more.robot.base import Frame, Intrinsics, PushResult
+from more.robot.calibration import CalibrationError, load_calibration, nominal_calibration
+from more.robot.rotations import rotation_vector
 from more.robot.safety import SafetyEnvelope, SafetyError
 
 if TYPE_CHECKING:
-    from more.cases import Case
+    from more.world.cases import Case
 
 MAX_JOINT_SPEED, MAX_JOINT_ACCELERATION = 1.05, 1.4  # rad/s, rad/s^2: joint paths are not box-checked
 INSTALL_HINT = "the real UR5e backend needs ur_rtde and pyrealsense2: pip install -e '.[robot]'"
-_INTRINSICS = ("width", "height", "fx", "fy", "cx", "cy")
-
-
-class CalibrationError(ValueError):
-    """A malformed hand-eye calibration file; the message names the file and the field."""
-
-
-@dataclass(frozen=True)
-class Calibration:
-    """Hand-eye calibration. world_from_camera: 4x4 rows, metres, OpenCV camera frame (x right, y down,
-    z forward); intrinsics: override the stream's (None: the camera's); depth_scale: metres per raw depth
-    unit (None: the device's)."""
-
-    world_from_camera: tuple[tuple[float, ...], ...]
-    intrinsics: Intrinsics | None = None
-    depth_scale: float | None = None
-
-    @property
-    def matrix(self) -> np.ndarray:
-        """``[4, 4]`` world-from-camera transform."""
-        return np.array(self.world_from_camera, dtype=float)
-
-
-def _number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-
-
-def _calibration_from(data: Any, where: str) -> Calibration:
-    """Validate a parsed calibration mapping; errors name ``where`` (the file) and the field."""
-    if not isinstance(data, Mapping) or "world_from_camera" not in data:
-        raise CalibrationError(f"{where}: world_from_camera is missing")
-    unknown = sorted(set(data) - {"world_from_camera", "intrinsics", "depth_scale", "notes"})
-    if unknown:
-        raise CalibrationError(f"{where}: unknown field(s) {unknown} (known: world_from_camera, intrinsics, "
-                               "depth_scale, notes)")
-    try:
-        m = np.array(data["world_from_camera"], dtype=float)
-    except (TypeError, ValueError):
-        m = np.zeros(0)
-    if m.shape != (4, 4) or not np.isfinite(m).all() or not np.allclose(m[3], [0, 0, 0, 1]):
-        raise CalibrationError(f"{where}: world_from_camera must be a 4x4 matrix with last row 0 0 0 1")
-    if not np.allclose(m[:3, :3] @ m[:3, :3].T, np.eye(3), atol=1e-3) or np.linalg.det(m[:3, :3]) < 0:
-        raise CalibrationError(f"{where}: world_from_camera's upper-left 3x3 must be a rotation matrix")
-    intr, raw = None, data.get("intrinsics")
-    if raw is not None:
-        if not isinstance(raw, Mapping) or set(raw) != set(_INTRINSICS):
-            raise CalibrationError(f"{where}: intrinsics must be a mapping of exactly {', '.join(_INTRINSICS)}")
-        for k, v in raw.items():
-            if not _number(v) or (k in ("width", "height") and (v != int(v) or v <= 0)) or (k[0] == "f" and v <= 0):
-                raise CalibrationError(f"{where}: intrinsics.{k} must be a finite number (width, height: "
-                                       f"positive integers; fx, fy > 0), got {v!r}")
-        intr = Intrinsics(int(raw["width"]), int(raw["height"]), *(float(raw[k]) for k in _INTRINSICS[2:]))
-    scale = data.get("depth_scale")
-    if scale is not None and not (_number(scale) and scale > 0):
-        raise CalibrationError(f"{where}: depth_scale must be a positive number (metres per unit), got {scale!r}")
-    return Calibration(tuple(tuple(float(v) for v in row) for row in m), intr, None if scale is None else float(scale))
-
-
-def load_calibration(path: str | Path) -> Calibration:
-    """Read a YAML or JSON hand-eye calibration (``conf/robot/calibration_example.yaml``)."""
-    try:
-        data = yaml.safe_load(Path(path).read_text())
-    except yaml.YAMLError as e:
-        raise CalibrationError(f"{path}: not valid YAML/JSON ({e})") from None
-    return _calibration_from(data, str(path))
-
-
-def save_calibration(calibration: Calibration, path: str | Path) -> None:
-    """Write ``calibration`` as JSON (``.json``) or YAML (otherwise); floats round-trip exactly."""
-    data: dict[str, Any] = {"world_from_camera": [[float(v) for v in row] for row in calibration.world_from_camera]}
-    if calibration.intrinsics is not None:  # plain numbers: numpy scalars are not YAML
-        data["intrinsics"] = {k: (int if k in ("width", "height") else float)(getattr(calibration.intrinsics, k))
-                              for k in _INTRINSICS}
-    if calibration.depth_scale is not None:
-        data["depth_scale"] = float(calibration.depth_scale)
-    path = Path(path)
-    path.write_text(json.dumps(data, indent=2) if path.suffix == ".json" else yaml.safe_dump(data, sort_keys=False))
-
-
-def nominal_calibration() -> Calibration:
-    """The simulation's nominal D455 (``REALSENSE_D455``): 0.7 m above (0.5, 0), looking down."""
-    from more.sim.camera import REALSENSE_D455 as cam
-
-    m = np.eye(4)
-    m[:3, :3], m[:3, 3] = cam.R, cam.t
-    return Calibration(tuple(tuple(float(v) for v in row) for row in m),
-                       Intrinsics(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy))
-
-
-def rotation_vector(rotation: np.ndarray) -> np.ndarray:
-    """Rotation matrix ``[3, 3]`` -> rotation vector (unit axis * angle, angle in [0, pi]), as UR poses use."""
-    r = np.asarray(rotation, dtype=float)
-    skew = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])  # 2 sin(angle) * axis
-    sin2, cos = float(np.linalg.norm(skew)), float(np.clip((np.trace(r) - 1.0) / 2.0, -1.0, 1.0))
-    angle = math.atan2(sin2 / 2.0, cos)  # atan2, not acos: exact for small angles too
-    if sin2 == 0.0 and cos > 0:
-        return np.zeros(3)
-    if angle < math.pi / 2:
-        return skew / sin2 * angle
-    # towards pi the skew part vanishes; the symmetric part cos I + (1 - cos) a a^T stays exact
-    aat = ((r + r.T) / 2.0 - cos * np.eye(3)) / (1.0 - cos)
-    k = int(np.argmax(np.diag(aat)))
-    axis = aat[:, k] / math.sqrt(aat[k, k])
-    return (-axis if axis @ skew < 0 else axis) / np.linalg.norm(axis) * angle
-
-
-def rotation_matrix(rotvec: Sequence[float]) -> np.ndarray:
-    """Rotation vector -> ``[3, 3]`` rotation matrix (Rodrigues)."""
-    v = np.asarray(rotvec, dtype=float)
-    angle = float(np.linalg.norm(v))
-    x, y, z = v / angle if angle > 1e-15 else (0.0, 0.0, 0.0)
-    k = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * k @ k
 
 
 @dataclass(frozen=True)
@@ -459,5 +345,4 @@ class UR5eRobot:
                 print(f"[ur5e] close: {e}")
 
 
-__all__ = ["UR5eRobot", "Command", "Calibration", "CalibrationError", "load_calibration", "save_calibration",
-           "nominal_calibration", "rotation_vector", "rotation_matrix"]
+__all__ = ["UR5eRobot", "Command"]

@@ -1,7 +1,7 @@
 """What the tree search sees of the world: a transition model and a prior, as small frozen records.
 
 The search never imports the simulator (mctx's discipline): a state is an opaque handle, an action
-any hashable value. ``more.planning.PlanningModel`` implements ``TransitionModel`` on a PyBullet world;
+any hashable value. ``more.planning.model.PlanningModel`` implements ``TransitionModel`` on a PyBullet world;
 ``tests/test_search.py`` implements it on a toy chain.
 """
 
@@ -21,7 +21,7 @@ class Step:
     Attributes:
         state: opaque handle the model can ``step`` from again (a world snapshot in planning).
         observation: what a prior scores actions on (``Observation`` in planning); may be None.
-        reward: r(s) = 0.2 * clip(q, 0, 1) + 1[q > 1.0], in [0, 1.2] (reference-facts §8).
+        reward: r(s) = 0.2 * clip(q, 0, 1) + 1[q > 1.0], in [0, 1.2] (docs/REFERENCE.md §8).
         graspable: the state is terminal because the target can be grasped (q > 1.0).
         valid: False when the action could not be simulated or left the workspace: the action is
             pruned and every other field is meaningless.
@@ -64,7 +64,7 @@ class Transition:
 
 class AsyncTransitionModel(TransitionModel, Protocol):
     """A transition model that simulates up to ``concurrency`` transitions at once (worker processes
-    in planning). The search then keeps that many iterations in flight (``more.search.mcts``)."""
+    in planning). The search then keeps that many iterations in flight (``more.search.driver``)."""
 
     concurrency: int
 
@@ -98,35 +98,32 @@ class UniformPrior:
 
 @dataclass(frozen=True)
 class SearchConfig:
-    """One search, two configurations (reference-facts §8 for MCTS, §9 for MORE).
+    """One search: the rule set by name (``more.search.rules``) and its numbers.
 
     Attributes:
         budget: N_max, the number of iterations (one expansion plus its rollout each).
+        rules: ``mcts`` (docs/REFERENCE.md §8) or ``more`` (§9, with the prior): a name of
+            ``more.search.rules.RULES``, checked by the search and by ``TreePlanner``.
         max_depth: pushes a branch may hold (4 for MCTS; the reference's MORE runs 2).
-        c: exploration coefficient C of UCB during search (2 for MCTS, 0 for MORE).
+        c: exploration coefficient C of UCB during search (2 for MCTS; MORE's Q_guide has none).
         top_m: returns averaged for Q during search (m = 10 for MCTS, 3 for MORE).
         discount: gamma applied per level in rollouts and backpropagation (0.5).
-        rollout: ``random`` (uniform over the state's actions) or ``greedy`` (highest prior).
-        use_prior: MORE's Q_guide / Q_best rules with the prior (False: plain MCTS).
         prior_max: eta, priors are clipped to [0, eta] where used (1.2).
         early_stop: stop at the first graspable level-1 child (level 2 once the root is fully
             expanded), but only after ``early_after`` iterations (-1: at once; 50 for collection).
     """
 
     budget: int = 50
+    rules: str = "mcts"
     max_depth: int = 4
     c: float = 2.0
     top_m: int = 10
     discount: float = 0.5
-    rollout: str = "random"
-    use_prior: bool = False
     prior_max: float = 1.2
     early_stop: bool = True
     early_after: int = -1
 
     def __post_init__(self) -> None:
-        if self.rollout not in ("random", "greedy"):
-            raise ValueError(f"rollout must be 'random' or 'greedy', got {self.rollout!r}")
         if self.budget < 1 or self.max_depth < 1 or self.top_m < 1:
             raise ValueError(f"budget, max_depth and top_m must be >= 1: {self}")
 
@@ -204,7 +201,7 @@ class SearchResult:
 
     Attributes:
         action: the root action to execute (None when the root has no valid child).
-        value: its score under the final rule (max return, plus the prior with ``use_prior``).
+        value: its score under the rule set's final choice.
         root: the tree, for recordings and training data.
         stats: costs.
         path: actions of the best branch from the root, following the best return.

@@ -1,0 +1,166 @@
+"""One trial: an *execution* world (standing in for reality) and a separate *planning* world.
+
+Loop (paper §V, docs/REFERENCE.md §8 "Main loop"): observe; if the best grasp scores above
+``grasp_threshold``, grasp (a success ends the trial); otherwise plan one push in the planning
+world and execute it. The trial fails when the target leaves the workspace, the simulator blows up,
+no push can be planned, or ``max_actions`` is reached (the reference has no cap).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from more.planning.model import PlanningModel
+from more.planning.planners import Planner
+from more.search.types import Node, SearchResult
+from more.viz import NullRecorder, Recorder
+from more.world.cases import Case
+from more.world.grasp import GraspEvaluator
+from more.world.world import World
+
+
+@dataclass(frozen=True)
+class EpisodeConfig:
+    """Attributes: max_actions: the action cap (pushes and grasps); grasp_threshold: execute a grasp
+    above this score (0.8, docs/DESIGN.md §6)."""
+
+    max_actions: int = 15
+    grasp_threshold: float = 0.8
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One trial's row of ``episodes.csv`` (docs/DESIGN.md §4), plus why it ended.
+
+    Attributes:
+        completed: 1 when the target was retrieved. num_actions: pushes + grasp attempts.
+        plan_s / exec_s / total_s: wall seconds planning, executing and observing in the execution
+            world, and in all (after the scene load).
+        reason: ``grasped``, ``target_lost``, ``blowup``, ``no_push`` or ``action_cap``.
+        decisions: searches run; simulations: transitions they simulated.
+        actions: the executed actions, ``p r0 c0 r1 c1`` (push, pixels) or ``g r c i`` (grasp at pixel
+            (r, c), orientation i), separated by ``;``.
+    """
+
+    case: str
+    trial: int
+    seed: int
+    planner: str
+    budget: int
+    completed: int
+    num_actions: int
+    num_pushes: int
+    grasp_attempts: int
+    grasp_successes: int
+    plan_s: float
+    exec_s: float
+    total_s: float
+    reason: str
+    decisions: int
+    simulations: int
+    actions: str = ""
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: World, planning: World,
+                grasp: GraspEvaluator, config: EpisodeConfig | None = None,
+                recorder: Recorder | NullRecorder | None = None,
+                planning_grasp: GraspEvaluator | None = None,
+                on_search: Callable[[int, SearchResult], None] | None = None) -> Episode:
+    """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts).
+    ``grasp`` decides execution grasps (> ``grasp_threshold``); ``planning_grasp`` (default: the same)
+    scores the planning world's states (terminal above 1.0); ``on_search(step, result)`` sees every
+    search (data collection dumps its tree)."""
+    config = config or EpisodeConfig()
+    rec = recorder or NullRecorder()
+    rng = np.random.default_rng(seed)
+    execution.load(case)
+    planning.load(case)
+    model = PlanningModel(planning, planning_grasp or grasp, rng, observer=_search_timeline(rec))
+    t0 = time.perf_counter()
+    plan_s = 0.0
+    pushes = attempts = successes = decisions = simulations = 0
+    trace: list[str] = []
+    reason = "action_cap"
+    step = 0
+    for step in range(config.max_actions):
+        obs = execution.observe()
+        best = grasp.evaluate(obs)
+        rec.log_observation(obs, step)
+        rec.log_scalars(step, q=best.score)
+        if best.score > config.grasp_threshold:
+            attempts += 1
+            trace.append(f"g {best.row} {best.col} {best.angle_index}")
+            out = execution.grasp(best.world_xy(execution.workspace), best.angle, best.surface_z(obs))
+            rec.log_grasp((best.row + 0.5, best.col + 0.5), best.angle, step, success=out.success)
+            if out.success:
+                successes += 1
+                reason = "grasped"
+                break
+            if not out.valid:
+                reason = "blowup"
+                break
+            if execution.target_index in execution.outside():  # lifted and dropped off the table
+                reason = "target_lost"
+                break
+            continue
+        t_plan = time.perf_counter()
+        result = planner.plan(model, execution.snapshot(), rng, obs)
+        plan_s += time.perf_counter() - t_plan
+        if on_search is not None:
+            on_search(step, result)
+        decisions += 1
+        simulations += result.stats.simulations
+        rec.log_scalars(step, plan_s=plan_s, simulations=result.stats.simulations, value=result.value)
+        _log_tree(rec, result, model.simulated, step, obs, with_prior=getattr(planner, "prior", None) is not None)
+        if result.action is None:
+            reason = "no_push"
+            break
+        push = result.action
+        trace.append(f"p {push.start[0]} {push.start[1]} {push.end[0]} {push.end[1]}")
+        rec.log_push(push.start, push.end, step)
+        out = execution.push(*push.to_world(execution.workspace))
+        pushes += 1
+        if not out.valid and out.reason == "blowup":
+            reason = "blowup"
+            break
+        if execution.target_index in execution.outside():
+            reason = "target_lost"
+            break
+    else:
+        step = config.max_actions
+    rec.log_observation(execution.observe(), step + 1)
+    total = time.perf_counter() - t0
+    return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
+                   pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations,
+                   ";".join(trace))
+
+
+def _search_timeline(rec: Recorder | NullRecorder):
+    """Every state the planning world simulates, on the recording's ``search`` timeline."""
+    if not rec.enabled:
+        return None
+    return lambda obs, simulated: rec.log_observation(obs, simulated, timeline="search", path="search/sim")
+
+
+def _log_tree(rec: Recorder | NullRecorder, result: SearchResult, search_step: int, episode_step: int, obs,
+              with_prior: bool = False) -> None:
+    if not rec.enabled:
+        return
+    chosen = {id(result.root)}
+    node: Node = result.root
+    for action in result.path:
+        node = node.children[action]
+        chosen.add(id(node))
+    nodes = [dict(id=n.uid, parent=n.parent.uid if n.parent else None, depth=n.depth, visits=n.visits,
+                  value=n.best_return, reward=n.step.reward,
+                  action=None if n.action is None else (n.action.start, n.action.end), chosen=id(n) in chosen,
+                  prior=n.prior if with_prior and n.parent is not None else None)
+             for n in result.root.iter_nodes()]
+    rec.log_tree_nodes(search_step, nodes, state=obs, extra_times={"episode": episode_step})

@@ -1,0 +1,262 @@
+"""Training of the push prediction network on MCTS trees (paper §IV-C, docs/REFERENCE.md §10).
+
+One record = one input (the parent state in the push's frame) and its label and weight maps
+(``more.learning.ppn.labels.label_maps``). Loss: SmoothL1 (beta 0.8, no reduction) times the weight map,
+summed over pixels and divided by the batch size. Two stages as the paper, each a call of ``train``:
+stage 1 from scratch (batch 8, lr 1e-4, cosine annealing to 1e-8 over its epochs), stage 2 from stage
+1's weights (batch 28, lr 1e-5). Unlike the reference, arrangements are split into training and
+held-out validation (every ``val_every``-th arrangement by name, with all its switches and trials),
+and each epoch reports
+
+* ``val_loss``: the same weighted loss on held-out records;
+* ``val_top1`` / ``val_top3``: over held-out search roots, how often one of the PPN's best 1 / 3
+  pushes (among the root's expanded children) is one MCTS rated best (its largest best return), with
+  ``random_top1`` / ``random_top3`` the expected rates of a uniformly random ranking.
+
+``checkpoint.pt`` is replaced atomically after every epoch (a killed run resumes); ``model.pt`` and
+``model.json`` are read by ``more.learning.ppn.prior.load_model``; ``metrics.csv`` / ``metrics.json`` are the
+DVC plots and metrics.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from math import comb
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from more.learning.checkpoint import (
+    CheckpointError,
+    atomic_save,
+    load_checkpoint,
+    open_run,
+    start_run,
+)
+from more.learning.datasets import DatasetError
+from more.learning.ppn.labels import PushGeometry, label_maps, ppn_input
+from more.learning.ppn.net import build_ppn
+from more.learning.ppn.prior import score_pushes
+from more.learning.ppn.store import iter_shards
+
+
+@dataclass(frozen=True)
+class PPNTrainConfig:
+    """Attributes: model / model_kwargs: ``more.learning.ppn.net.build_ppn`` arguments; epochs, batch_size, lr,
+    lr_min (cosine annealing, T_max = epochs, stepped per epoch); optimizer ``adam`` (default) or
+    ``sgd`` (the reference's, with momentum and weight_decay); beta: SmoothL1 beta; init: a
+    ``model.pt`` to start from (stage 2: stage 1's); val_every: every k-th arrangement (sorted by name)
+    is held out; data_ratio: keep every round(1 / ratio)-th training arrangement (the ablation's
+    fractions; held-out ones are never dropped); mirror: flip half of the training records across
+    the push axis (not in the reference: the six shapes are mirror-symmetric and the physics is
+    isotropic, so a mirrored scene is a valid scene with the same return); seed; threads: torch CPU
+    threads (0 = default);
+    channels_last: train in that memory format (~1.5x faster here). With torch 2.13's oneDNN some
+    narrow channels_last nets crash (SIGSEGV) in the backward pass of odd-sized batches (measured:
+    ``ppn_fast`` at width 12 and input 160; the default width 16 runs every size tried, 1-9, 27, 28);
+    set it False if a custom model dies that way."""
+
+    model: str = "ppn_fast"
+    model_kwargs: dict | None = None
+    epochs: int = 8
+    batch_size: int = 8
+    lr: float = 1e-4
+    lr_min: float = 1e-8
+    optimizer: str = "adam"
+    momentum: float = 0.9
+    weight_decay: float = 2e-5
+    beta: float = 0.8
+    init: str | None = None
+    val_every: int = 4
+    data_ratio: float = 1.0
+    mirror: bool = True
+    seed: int = 0
+    threads: int = 0
+    channels_last: bool = True
+
+
+@dataclass
+class PushData:
+    """A dataset folder in memory: ``records`` (every shard's rows, image indices made global, plus
+    ``shard``, ``arrangement`` and ``root`` = (shard, decision) id) and the stacked state images."""
+
+    records: pd.DataFrame
+    target: np.ndarray
+    objects: np.ndarray
+
+    @classmethod
+    def load(cls, folder: str | Path | Sequence[str | Path]) -> PushData:
+        """One dataset folder, or the union of several (the lifelong loop's rounds, ``more.evaluation.lifelong``):
+        with more than one, ``shard`` is ``<folder>/<shard name>`` so shards of different folders
+        never merge, while ``arrangement`` keeps its name (the split stays by arrangement)."""
+        folders = data_folders(folder)
+        frames, targets, objects, offset = [], [], [], 0
+        for f in folders:
+            for shard in iter_shards(f):
+                r = shard.records.copy()
+                r["parent"] += offset
+                r["child"] += offset
+                r["shard"] = f"{Path(f).as_posix()}/{shard.name}" if len(folders) > 1 else shard.name
+                r["arrangement"] = shard.meta["arrangement"]
+                frames.append(r)
+                targets.append(shard.target)
+                objects.append(shard.objects)
+                offset += len(shard.objects)
+        records = pd.concat(frames, ignore_index=True)
+        records["root"] = records["shard"] + "/" + records["decision"].astype(str)
+        return cls(records, np.concatenate(targets), np.concatenate(objects))
+
+    def split(self, val_every: int, data_ratio: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+        """Row indices (train, val) split by arrangement (see ``PPNTrainConfig``)."""
+        names = sorted(self.records["arrangement"].unique())
+        val = {n for i, n in enumerate(names) if i % val_every == 0}
+        train = [n for n in names if n not in val]
+        if not 0 < data_ratio <= 1:
+            raise ValueError(f"data_ratio must be in (0, 1], got {data_ratio}")
+        step = max(1, round(1 / data_ratio))
+        kept = {n for i, n in enumerate(train) if i % step == 0}
+        arr = self.records["arrangement"]
+        return np.flatnonzero(arr.isin(kept).to_numpy()), np.flatnonzero(arr.isin(val).to_numpy())
+
+    def batch(self, rows: np.ndarray, input_size: int,
+              mirror: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Inputs ``[B, 2, s, s]``, targets and weights ``[B, 320, 320]`` of records ``rows``; where
+        ``mirror`` (bool ``[B]``) is set, all three are flipped across the push axis (rows)."""
+        xs, ts, ws = [], [], []
+        for k, i in enumerate(rows):
+            r = self.records.iloc[int(i)]
+            g = PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1))
+            p = int(r.parent)
+            xs.append(ppn_input(self.target[p], self.objects[p], [g], input_size)[0])
+            t, w = label_maps(self.objects[p], g, float(r.label), int(r.visits))
+            if mirror is not None and mirror[k]:
+                xs[-1], t, w = xs[-1][:, ::-1], t[::-1], w[::-1]
+            ts.append(np.ascontiguousarray(t))
+            ws.append(np.ascontiguousarray(w))
+        return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws))
+
+
+def data_folders(data: str | Path | Sequence[str | Path]) -> list[Path]:
+    """``data`` as a list of dataset folders (one folder, or a list of them); ``DatasetError`` when
+    empty or when a folder is named twice (its records would count double)."""
+    folders = [Path(data)] if isinstance(data, str | Path) else [Path(f) for f in data]
+    if not folders:
+        raise DatasetError("no push dataset folder given")
+    resolved = [f.resolve() for f in folders]
+    if len(set(resolved)) < len(resolved):
+        raise DatasetError(f"{[str(f) for f in folders]}: a dataset folder is named twice")
+    return folders
+
+
+def weighted_loss(out: torch.Tensor, target: torch.Tensor, weight: torch.Tensor, beta: float) -> torch.Tensor:
+    """SmoothL1(out, target) * weight, summed over pixels, / batch size (docs/REFERENCE.md §10 "Loss")."""
+    return (nn.functional.smooth_l1_loss(out[:, 0], target, reduction="none", beta=beta) * weight).sum() / len(out)
+
+
+def random_hit_rate(n: int, best: int, k: int) -> float:
+    """Probability that a uniformly random ranking of ``n`` items puts one of ``best`` in its top ``k``."""
+    k = min(k, n)
+    return 1.0 - comb(n - best, k) / comb(n, k)
+
+
+@torch.no_grad()
+def agreement(model: nn.Module, data: PushData, rows: np.ndarray, ks: tuple[int, ...] = (1, 3)) -> dict:
+    """Top-k agreement of the PPN with MCTS on the search roots among ``rows`` (roots with >= 2
+    children), and the random baseline; see the module docstring."""
+    model.eval()
+    sub = data.records.iloc[rows]
+    sub = sub[sub["depth"] == 0]
+    hits = {k: [] for k in ks}
+    chance = {k: [] for k in ks}
+    for _, group in sub.groupby("root", sort=True):
+        if len(group) < 2:
+            continue
+        p = int(group["parent"].iloc[0])
+        pushes = [PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)) for r in group.itertuples()]
+        values = score_pushes(model, data.target[p], data.objects[p], pushes)
+        labels = group["label"].to_numpy()
+        best = labels >= labels.max() - 1e-6
+        order = np.argsort(-values, kind="stable")
+        for k in ks:
+            hits[k].append(bool(best[order[:k]].any()))
+            chance[k].append(random_hit_rate(len(labels), int(best.sum()), k))
+    out = {"val_roots": len(hits[ks[0]])}
+    for k in ks:
+        out[f"val_top{k}"] = float(np.mean(hits[k])) if hits[k] else float("nan")
+        out[f"random_top{k}"] = float(np.mean(chance[k])) if chance[k] else float("nan")
+    return out
+
+
+@torch.no_grad()
+def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: float, batch_size: int = 32) -> float:
+    model.eval()
+    total = 0.0
+    for b in range(0, len(rows), batch_size):
+        x, t, w = data.batch(rows[b:b + batch_size], model.input_size)
+        total += float(weighted_loss(model(x), t, w, beta)) * len(x)
+    return total / max(len(rows), 1)
+
+
+def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, config: PPNTrainConfig | None = None,
+          progress: bool = True, max_epochs: int | None = None) -> dict:
+    """Train one stage (or resume it) into ``out`` on ``data`` (a dataset folder, a list of folders
+    trained on as one union, or loaded data); returns the last epoch's metrics. ``max_epochs``
+    caps the epochs run by this call (a time-sliced job: the next call resumes from the checkpoint;
+    ``model.pt`` is written only once the stage is complete)."""
+    cfg = config or PPNTrainConfig()
+    out = start_run(out, cfg.threads, cfg.seed)
+    dataset = data if isinstance(data, PushData) else PushData.load(data)
+    train_rows, val_rows = dataset.split(cfg.val_every, cfg.data_ratio)
+    if not len(train_rows) or not len(val_rows):
+        raise DatasetError(f"{data}: {dataset.records['arrangement'].nunique()} arrangements give no training "
+                           f"or no held-out records (val_every={cfg.val_every}, data_ratio={cfg.data_ratio})")
+    kwargs = dict(cfg.model_kwargs or {})
+    model = build_ppn(cfg.model, **kwargs)
+    if cfg.init:
+        try:
+            model.load_state_dict(load_checkpoint(cfg.init))
+        except RuntimeError as e:  # another architecture
+            raise CheckpointError(f"{cfg.init}: does not fit {cfg.model} {kwargs} ({e})") from None
+    if cfg.channels_last:
+        model = model.to(memory_format=torch.channels_last)
+    run = open_run(model, cfg, out)
+    opt, sched, start, history = run.opt, run.sched, run.start, run.history
+    sizes = {"train_records": len(train_rows), "val_records": len(val_rows)}
+    stop = cfg.epochs if max_epochs is None else min(cfg.epochs, start + max_epochs)
+    for epoch in tqdm(range(start, stop), desc="train ppn", unit="epoch", disable=not progress,
+                      initial=start, total=cfg.epochs, dynamic_ncols=True):
+        t0 = time.perf_counter()
+        rng = np.random.default_rng([cfg.seed, epoch])
+        order = train_rows[rng.permutation(len(train_rows))]
+        model.train()
+        losses = []
+        for b in range(0, len(order), cfg.batch_size):
+            rows = order[b:b + cfg.batch_size]
+            mirror = rng.random(len(rows)) < 0.5 if cfg.mirror else None
+            x, t, w = dataset.batch(rows, model.input_size, mirror)
+            loss = weighted_loss(model(x), t, w, cfg.beta)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            losses.append(loss.item())
+        sched.step()
+        row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)),
+               "val_loss": validation_loss(model, dataset, val_rows, cfg.beta), **agreement(model, dataset, val_rows),
+               "lr": float(opt.param_groups[0]["lr"]), **sizes, "seconds": time.perf_counter() - t0}
+        history.append(row)
+        run.save()
+    if stop < cfg.epochs:
+        return history[-1]
+    atomic_save(model.state_dict(), out / "model.pt")
+    (out / "model.json").write_text(json.dumps({"model": cfg.model, "kwargs": kwargs}, indent=2) + "\n")
+    return history[-1] if history else {}
+
+
+__all__ = ["PPNTrainConfig", "PushData", "agreement", "data_folders", "random_hit_rate", "train", "weighted_loss"]

@@ -1,0 +1,104 @@
+"""The planning world as the search's transition model (``more.search.TransitionModel``), serial.
+
+A state is a ``SimState`` (world snapshot + its observation); ``step`` restores the snapshot, runs
+the push, settles and scores the result with the grasp evaluator. A push is invalid when the
+simulator refuses it (start in collision, blow-up) or when *any* block's centre leaves the
+workspace, as the reference's ``simulate`` rejects it (docs/REFERENCE.md §5). The parallel search's
+model, transitions simulated by worker processes, is ``more.planning.pooled.PooledModel``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from more.search.types import Step
+from more.world.grasp import GraspEvaluator
+from more.world.observation import Observation
+from more.world.pushes import Push, SamplerConfig, sample_pushes
+from more.world.world import Snapshot, World
+
+TERMINAL_THRESHOLD = 1.0
+"""Planning counts a state graspable (terminal, +1) only above this grasp score (docs/DESIGN.md §6)."""
+
+
+def reward(q: float, terminal_threshold: float = TERMINAL_THRESHOLD) -> float:
+    """r = 0.2 * clip(q, 0, 1) + 1[q > threshold] (docs/REFERENCE.md §8)."""
+    return 0.2 * float(np.clip(q, 0.0, 1.0)) + float(q > terminal_threshold)
+
+
+@dataclass(frozen=True)
+class SimState:
+    """A planning state: the blocks' exact snapshot and the observation of it; ``candidates`` are
+    its push candidates when a pool worker sampled them already (None: sampled on demand)."""
+
+    snapshot: Snapshot
+    observation: Observation
+    candidates: tuple[Push, ...] | None = None
+
+
+Observer = Callable[[Observation, int], None]
+"""Sees every state the planning world simulates, with the transitions simulated so far (recordings)."""
+
+
+@dataclass
+class PlanningModel:
+    """Transition model over a PyBullet ``World`` that holds the same case as the execution world.
+
+    Attributes:
+        world: the planning world. grasp: scores states (terminal check and reward).
+        rng: shuffles each state's push candidates (docs/REFERENCE.md §6 step 8).
+        sampler: push candidate settings.
+        terminal_threshold: grasp score above which a state is graspable.
+        observer: called with every valid simulated state (None: nobody watches).
+        simulated: transitions simulated so far.
+    """
+
+    world: World
+    grasp: GraspEvaluator
+    rng: np.random.Generator
+    sampler: SamplerConfig = field(default_factory=SamplerConfig)
+    terminal_threshold: float = TERMINAL_THRESHOLD
+    observer: Observer | None = None
+    simulated: int = 0
+
+    def root(self, snapshot: Snapshot) -> Step:
+        """The search root for the execution world's ``snapshot``."""
+        self.world.restore(snapshot)
+        return self._step(snapshot, self.world.observe())
+
+    def actions(self, state: SimState) -> list[Push]:
+        if state.candidates is not None:
+            return list(state.candidates)
+        return sample_pushes(state.observation, self.rng, self.sampler)
+
+    def step(self, state: SimState, action: Push) -> Step:
+        return self.simulate(state.snapshot, action)
+
+    def simulate(self, snapshot: Snapshot, action: Push, seed: int | None = None, expand: bool = False) -> Step:
+        """``action`` from ``snapshot``; with a ``seed`` and ``expand``, the new state carries its candidates
+        (shuffled by ``seed``): a planning worker's job (``more.planning.pool``)."""
+        world = self.world
+        world.restore(snapshot)
+        out = world.push(*action.to_world(world.workspace))
+        self.simulated += 1
+        if not out.valid or out.outside:
+            return Step(state=None, valid=False)
+        obs = world.observe()
+        self.saw(obs)
+        step = self._step(world.snapshot(), obs)
+        if seed is None or not expand or step.graspable:
+            return step
+        pushes = tuple(sample_pushes(obs, np.random.default_rng(seed), self.sampler))
+        return Step(SimState(step.state.snapshot, obs, pushes), obs, step.reward, step.graspable)
+
+    def saw(self, obs: Observation) -> None:
+        """Tell the observer about a simulated state (the ``simulated``-th transition)."""
+        if self.observer is not None:
+            self.observer(obs, self.simulated)
+
+    def _step(self, snapshot: Snapshot, obs: Observation) -> Step:
+        q = self.grasp.evaluate(obs).score
+        return Step(SimState(snapshot, obs), obs, reward(q, self.terminal_threshold), q > self.terminal_threshold)

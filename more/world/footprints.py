@@ -1,0 +1,88 @@
+"""Block footprints in the world's x-y plane (metres): each block's convex parts (``blocks.SHAPES``)
+turned by its yaw, and exact polygon distances between unions of them. Shared by the case checks
+(``more.world.cases``), the generators (``more.world.arrangements``) and perception (``more.robot``)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from more.world.blocks import SHAPES
+
+if TYPE_CHECKING:
+    from more.world.cases import CaseObject
+
+
+def _ccw(part: Sequence[Sequence[float]]) -> np.ndarray:
+    q = np.asarray(part, dtype=float)
+    twice_area = np.dot(q[:, 0], np.roll(q[:, 1], -1)) - np.dot(q[:, 1], np.roll(q[:, 0], -1))
+    return q if twice_area > 0 else q[::-1].copy()
+
+
+LOCAL_PARTS = {name: [_ccw(p) for p in s.parts] for name, s in SHAPES.items()}
+RADIUS = {n: max(float(np.hypot(p[:, 0], p[:, 1]).max()) for p in ps) for n, ps in LOCAL_PARTS.items()}
+
+
+def parts_at(shape: str, x: float, y: float, yaw: float) -> list[np.ndarray]:
+    """The convex CCW parts of ``shape`` centred at (x, y), metres, turned by ``yaw`` radians."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [p @ np.array([[c, s], [-s, c]]) + (x, y) for p in LOCAL_PARTS[shape]]
+
+
+def footprint(obj: CaseObject) -> list[np.ndarray]:
+    """Upright footprint: convex CCW parts ``[n_i, 2]``, world x, y in metres. Yaw only (roll and pitch
+    are ignored, so for a tipped-over block this is not its outline)."""
+    return parts_at(obj.shape, obj.position[0], obj.position[1], obj.euler[2])
+
+
+class Soup(NamedTuple):
+    """Edges ``a[j] -> b[j]`` of convex CCW parts, one part after the other from ``starts``, and one point
+    inside each object (its centre: every block's bbox centre lies in its own footprint)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    starts: np.ndarray
+    centres: np.ndarray
+
+
+def soup(parts: list[np.ndarray], centres: Sequence[Sequence[float]]) -> Soup:
+    starts = np.cumsum([0] + [len(p) for p in parts[:-1]])
+    b = np.concatenate([np.roll(p, -1, axis=0) for p in parts])
+    return Soup(np.concatenate(parts), b, starts, np.asarray(centres, dtype=float).reshape(-1, 2))
+
+
+def _point_edge_distance(p: np.ndarray, s: Soup) -> float:
+    d = s.b - s.a
+    t = np.clip(np.einsum("pmk,mk->pm", p[:, None] - s.a, d) / np.einsum("mk,mk->m", d, d), 0.0, 1.0)
+    gap = p[:, None] - s.a - t[..., None] * d
+    return float(np.sqrt(np.einsum("pmk,pmk->pm", gap, gap).min()))
+
+
+def _contains_any(s: Soup, p: np.ndarray) -> bool:
+    d, r = s.b - s.a, p[:, None] - s.a
+    right_of_edge = d[:, 0] * r[..., 1] - d[:, 1] * r[..., 0] < 0
+    return bool((~np.logical_or.reduceat(right_of_edge, s.starts, axis=1)).any())
+
+
+def _edges_cross(s: Soup, t: Soup) -> bool:
+    def side(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+        return (b - a)[..., 0] * (c - a)[..., 1] - (b - a)[..., 1] * (c - a)[..., 0]
+
+    a, b, c, d = s.a[:, None], s.b[:, None], t.a[None], t.b[None]
+    return bool(((side(a, b, c) * side(a, b, d) < 0) & (side(c, d, a) * side(c, d, b) < 0)).any())
+
+
+def distance(s: Soup, t: Soup) -> float:
+    # Disjoint unions of convex parts are closest at a vertex of one and an edge of the other; edges inside
+    # a union (between parts of the concave block) are never nearer than its outline, so they do no harm.
+    if _edges_cross(s, t) or _contains_any(s, t.centres) or _contains_any(t, s.centres):
+        return 0.0
+    return min(_point_edge_distance(s.a, t), _point_edge_distance(t.a, s))
+
+
+def footprint_distance(a: CaseObject, b: CaseObject) -> float:
+    """Distance between the upright footprints of two objects, metres; 0 when they touch or overlap."""
+    return distance(soup(footprint(a), [a.position[:2]]), soup(footprint(b), [b.position[:2]]))

@@ -1,0 +1,130 @@
+"""Benchmark scenes: the paper's cases when ``../shared`` is present, generated suites otherwise, and
+the physics check that makes a generated arrangement adversarial (its target needs a push)."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from more.infra.atomic import write_json
+from more.world.analytic_grasp import AnalyticGrasp
+from more.world.arrangements import generate_adversarial, generate_suite
+from more.world.cases import Case, load_dir, save
+from more.world.grasp import GraspEvaluator
+from more.world.world import World
+
+PAPER_CASES = Path(__file__).resolve().parents[3] / "shared" / "paper-cases"
+"""Where the paper's case files live when the workplace provides them (never copied into the project)."""
+GENERATOR_VERSION = 1
+"""Bump when the generators or the adversarial filter change, so cached suites are regenerated."""
+
+
+def paper_cases(folder: str = "simple") -> list[Case]:
+    """The paper's cases of ``folder`` (``simple`` or ``train``), or [] when they are absent."""
+    return paper_suite(folder) if (PAPER_CASES / folder).is_dir() else []
+
+
+def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0.8,
+                       orientations: int = 8) -> Callable[[Case], bool]:
+    """A generator ``accept`` check: the arrangement settles without blow-up, keeps every block in
+    the workspace, its target is *not* graspable by ``grasp`` (best score <= ``threshold``), and no
+    simulated grasp frees it either -- at the evaluator's best pose, nor at the target's centre at
+    any of ``orientations`` jaw angles. The analytic check alone is conservative (its finger
+    footprint is wider than the pads), so without the physical check some "adversarial" targets
+    could be grasped straight away."""
+
+    def accept(case: Case) -> bool:
+        world.load(case)
+        if world.blown_up() or world.outside():
+            return False
+        obs = world.observe()
+        best = grasp.evaluate(obs)
+        if best.score > threshold:
+            return False
+        start = world.snapshot()
+        top = float(obs.height[obs.target_mask].max())
+        centre = world.positions()[world.target_index, :2]
+        tries = [(best.world_xy(world.workspace), best.angle)]
+        tries += [(centre, k * math.pi / orientations) for k in range(orientations)]
+        for xy, angle in tries:
+            world.restore(start)
+            if world.grasp(xy, angle, top).success:
+                return False
+        world.restore(start)
+        return True
+
+    return accept
+
+
+def generated_suite(seed: int, n_cases: int, kind: str, world: World, grasp: GraspEvaluator) -> list[Case]:
+    """``n_cases`` generated cases; adversarial and simple ones are filtered by ``adversarial_filter``."""
+    accept = adversarial_filter(world, grasp) if kind in ("adversarial", "simple") else None
+    return generate_suite(seed, n_cases, kind, accept=accept)
+
+
+def cases_from_dir(path: str) -> list[Case]:
+    """Every ``*.txt`` case of a folder (``cases=dir cases.path=...``)."""
+    if not path:
+        raise ValueError("cases=dir needs cases.path=<folder of case files>")
+    return load_dir(path)
+
+
+def paper_suite(folder: str = "simple") -> list[Case]:
+    """The paper's cases (``cases=paper_simple``); an error naming the folder when it is absent."""
+    path = PAPER_CASES / folder
+    if not path.is_dir():
+        raise FileNotFoundError(f"{path} not found: the paper's cases are read from ../shared when it exists")
+    return load_dir(path)
+
+
+def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple: int = 0) -> list[Case]:
+    """The generated benchmark suites (``cases=hard`` and ``cases=simple`` through ``suite``):
+    ``adversarial`` cases filtered by ``adversarial_filter`` with the analytic evaluator (fixed, so
+    the suite does not change with the grasp evaluator under test), then ``simple`` ones (filtered
+    the same way), then ``easy`` ones. Written to ``folder`` as case files with a manifest; a folder
+    already holding this suite is read instead of regenerating it."""
+    out = Path(folder)
+    manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
+    if simple:
+        manifest["simple"] = simple
+    mpath = out / "manifest.json"
+    if mpath.is_file() and json.loads(mpath.read_text()) == manifest:
+        return load_dir(out)
+    with World() as world:
+        grasp = AnalyticGrasp()
+        cases = generated_suite(seed, adversarial, "adversarial", world, grasp) if adversarial else []
+        cases += generated_suite(seed, simple, "simple", world, grasp) if simple else []
+        cases += generate_suite(seed, easy, "easy") if easy else []
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in out.glob("*.txt"):
+        stale.unlink()
+    for case in cases:
+        save(case, out / f"{case.name}.txt")
+    write_json(mpath, manifest)
+    return cases
+
+
+def suite(kind: str, n: int, seed: int, folder: str) -> list[Case]:
+    """``n`` generated cases of one kind (``cases=hard``: ``adversarial``, ``cases=simple``: ``simple``;
+    ``easy`` also works), cached in ``folder`` like ``generated_cases``; case i is the same whatever ``n``."""
+    if kind not in ("adversarial", "simple", "easy"):
+        raise ValueError(f"suite kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
+    count = {k: n if kind == k else 0 for k in ("adversarial", "simple", "easy")}
+    return generated_cases(seed, count["adversarial"], count["easy"], folder, count["simple"])
+
+
+def training_suite(seed: int = 1, n_cases: int = 12, min_objects: int = 5, max_objects: int = 11) -> list[Case]:
+    """Seeded training arrangements ``train-000``...: tight clutter (``generate_adversarial``) with
+    ``min_objects``..``max_objects`` blocks, unfiltered (a switched target is often graspable at once,
+    which the episode then simply grasps). Arrangement i depends only on (seed, i); keep ``seed`` apart
+    from the evaluation suites (``cases=hard`` uses 0)."""
+    out = []
+    for i in range(n_cases):
+        rng = np.random.default_rng([seed, 7919, i])
+        n = int(rng.integers(min_objects, max_objects + 1))
+        out.append(generate_adversarial(rng, n, name=f"train-{i:03d}"))
+    return out

@@ -1,0 +1,31 @@
+"""Compare grasp evaluators on held-out scenes: ``python -m pipelines.gpn_eval [scenes=60] [gpn.model_dir=...]``.
+
+Writes grasps.csv (one row per evaluator, scene and target), summary.csv and metrics.json (DVC metrics).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import hydra
+from hydra.utils import instantiate
+from omegaconf import DictConfig
+
+from more.evaluation.gpn_eval import compare
+from more.world.world import World
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF, config_name="gpn_eval", version_base="1.3")
+def main(cfg: DictConfig) -> None:
+    evaluators = {"analytic": instantiate(cfg.analytic)}
+    if Path(cfg.gpn.model_dir, "model.pt").is_file():
+        evaluators |= {f"gpn_{mode}": instantiate(cfg.gpn, post_checks=mode) for mode in cfg.post_checks}
+    with World(instantiate(cfg.sim)) as world:
+        table = compare(evaluators, int(cfg.scenes), int(cfg.seed), int(cfg.targets), Path(cfg.out), world)
+    print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+
+
+if __name__ == "__main__":
+    main()
