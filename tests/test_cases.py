@@ -140,7 +140,7 @@ def test_nothing_half_loaded(tmp_path: Path) -> None:
 def test_save_is_atomic_on_failure(tmp_path: Path) -> None:
     path = tmp_path / "keep.txt"
     path.write_text(GOOD + "\n")
-    two = cases.loads(f"{GOOD}\n{GOOD}\n")
+    two = cases.loads(f"{GOOD}\n{GOOD.replace(' 0.5 0.0 ', ' 0.6 0.0 ')}\n")
     with pytest.raises(ValueError, match="target first"):
         cases.save(Case(two.objects, name="x", target_index=1), path)
     assert path.read_text() == GOOD + "\n"
@@ -287,3 +287,45 @@ def test_ten_object_case_is_fast() -> None:
         arrangements.generate_adversarial(rng, 10)
     # target is well under 50 ms each; the bound is loose because the test machine is shared
     assert (time.perf_counter() - start) / 5 < 0.25
+
+
+BLUE_RGB = "0.3058823529411765 0.4745098039215686 0.6549019607843137"
+
+
+def test_blocks_at_one_pose_are_refused_naming_the_file_and_both_objects(tmp_path: Path) -> None:
+    path = tmp_path / "stacked.txt"
+    line = f"cube.urdf {BLUE_RGB} 0.5 0.0 0.0235 0 0 0\n"
+    path.write_text("# three cubes at one pose\n" + line + line.replace("0.5 0.0", "0.51 0.0") + line)
+    with pytest.raises(CaseError, match=r"stacked.txt: objects on lines 2 \(cube\) and 3 \(cube\) interpenetrate: "
+                                        r"78% of the smaller footprint"):
+        cases.load(path)
+
+
+@pytest.mark.parametrize("gap_mm, refused", [(2.0, False), (-3.0, False), (-20.0, False), (-30.0, True)])
+def test_overlap_tolerance_between_two_cubes(gap_mm: float, refused: bool) -> None:
+    """Cubes (4.5 cm) side by side: a gap or a few mm inside each other load, 30 mm (67 %) does not."""
+    x = 0.5 + 0.045 + gap_mm / 1000
+    text = f"cube.urdf {BLUE_RGB} 0.5 0.0 0.0235 0 0 0\ncube.urdf {BLUE_RGB} {x} 0.0 0.0235 0 0 0\n"
+    if refused:
+        with pytest.raises(CaseError, match="lines 1 .cube. and 2 .cube. interpenetrate"):
+            cases.loads(text, source="two.txt")
+    else:
+        assert len(cases.loads(text, source="two.txt").objects) == 2
+
+
+def test_stacked_and_tipped_blocks_are_not_compared() -> None:
+    """A block lying on another (testo09's cylinder on the target) or on its side is not an overlap."""
+    text = (f"cube.urdf {BLUE_RGB} 0.5 0.0 0.0235 0 0 0\n"
+            f"cube.urdf {BLUE_RGB} 0.5 0.0 0.0685 0 0 0\n"
+            f"cylinder.urdf {BLUE_RGB} 0.5 0.0 0.0235 1.5708 0 0\n")
+    assert len(cases.loads(text).objects) == 3
+
+
+def test_an_upside_down_block_has_the_mirrored_footprint() -> None:
+    """Roll pi turns the concave block over: its notch, on local +y upright, opens towards world -y."""
+    upright = CaseObject("concave", (0, 0, 1), (0.5, 0.0, 0.0235), (0.0, 0.0, 0.0))
+    flipped = CaseObject("concave", (0, 0, 1), (0.5, 0.0, 0.0235), (math.pi, 0.0, 0.0))
+    probe_up = CaseObject("cube", (0, 0, 1), (0.5, 0.0225 + 0.012, 0.0235), (0, 0, 0))  # in the notch mouth
+    probe_down = CaseObject("cube", (0, 0, 1), (0.5, -0.0225 - 0.012, 0.0235), (0, 0, 0))
+    assert footprints.overlap(upright, probe_up).depth < footprints.overlap(upright, probe_down).depth
+    assert footprints.overlap(flipped, probe_down).depth < footprints.overlap(flipped, probe_up).depth

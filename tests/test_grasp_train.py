@@ -126,3 +126,22 @@ def test_collection_can_explore_with_the_current_network(data, tmp_path, world):
     best = per_object(gpn)(world.observe())[:2]
     got = set(zip(shard["row"][ex][:2].tolist(), shard["col"][ex][:2].tolist(), strict=True))
     assert {(e.row, e.col) for e in best} == got, "the first proposals are the network's best grasps"
+
+
+def test_gpn_eval_entry_point_composes_and_writes_its_metrics(data, tmp_path):
+    """``python -m pipelines.gpn_eval`` through Hydra: every post-check mode of the trained network
+    next to the analytic evaluator, each a row of summary.csv and a key of metrics.json."""
+    import json  # noqa: PLC0415
+    import os  # noqa: PLC0415
+    import subprocess  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    train(data, tmp_path / "m", cfg(epochs=1), progress=False)
+    out = tmp_path / "eval"
+    r = subprocess.run([sys.executable, "-m", "pipelines.gpn_eval", f"gpn.model_dir={tmp_path / 'm'}", "scenes=1",
+                        "targets=1", f"out={out}"], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env={**os.environ, "CI": "1"})
+    assert r.returncode == 0, r.stderr[-2000:]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) == {"analytic", "gpn_none", "gpn_reference", "gpn_stable"}
+    assert all(m["grasps"] == 1 for m in metrics.values()) and (out / "grasps.csv").is_file()

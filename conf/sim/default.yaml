@@ -21,6 +21,9 @@ move_speed: 0.25
 grasp_depth: 0.04
 lift_height: 0.2
 grasp_success_height: 0.1
+grasp_squeeze: 0.005       # pads held this far inside their measured gap while lifting (m)
+release: open              # a failed lift's block still on the pads: open | lower
+release_steps: 240
 guard_force: 30.0
 static_speed: 0.005
 settle_steps: 240

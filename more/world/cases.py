@@ -10,15 +10,24 @@ Generated cases come from ``more.world.arrangements``.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from more.infra.atomic import write_text
-from more.world.blocks import SHAPES
+from more.world.blocks import BLOCK_HEIGHT, SHAPES
+from more.world.footprints import overlap, upright
 from more.world.workspace import WORKSPACE
 
+MAX_OVERLAP = 0.6
+"""The largest share of a block's footprint that may start inside another block's. Measured on the
+paper's cases: every pair without a half-cube overlaps at most 2.1 mm; 38 half-cube pairs of the
+train cases overlap 3-23 mm, up to 50.5 % of the half-cube, because those files lay half-cubes out
+for a 4.5 x 2.25 cm block and others for the 2.25 x 4.5 cm one of docs/REFERENCE.md §2 (the
+simulator pushes them apart as it loads them). Blocks at one pose overlap 100 %."""
 FIELDS = ("shape", "r", "g", "b", "x", "y", "z", "roll", "pitch", "yaw")
 """Field names of a case line, in order."""
 Z_LIMITS = (-0.01, 0.4)
@@ -136,15 +145,36 @@ def _parse_line(tokens: list[str], where: str) -> CaseObject:
     return CaseObject(shape, (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]))
 
 
+def check_overlaps(objects: Sequence[CaseObject], source: str = "<case>",
+                   lines: Sequence[int] | None = None) -> None:
+    """``CaseError`` naming ``source`` and both objects (their ``lines``) when two blocks standing on
+    the table interpenetrate by more than ``MAX_OVERLAP`` of the smaller footprint: no simulator
+    can play such a start, it only blows the blocks apart. Blocks on their sides or stacked are not
+    compared (their footprints are not their outlines)."""
+    lines = list(lines) if lines is not None else list(range(1, len(objects) + 1))
+    for i, j in itertools.combinations(range(len(objects)), 2):
+        a, b = objects[i], objects[j]
+        if not (upright(a) and upright(b)) or abs(a.position[2] - b.position[2]) > BLOCK_HEIGHT / 2:
+            continue
+        o = overlap(a, b, resolution=5e-4)
+        if o.share > MAX_OVERLAP:
+            raise CaseError(f"{source}: objects on lines {lines[i]} ({a.shape}) and {lines[j]} ({b.shape}) "
+                            f"interpenetrate: {o.share:.0%} of the smaller footprint, {1000 * o.depth:.1f} mm deep "
+                            f"(at most {MAX_OVERLAP:.0%} is accepted)")
+
+
 def loads(text: str, source: str = "<string>", name: str | None = None) -> Case:
-    """Parse case text; ``source`` names it in errors, ``name`` defaults to the stem of ``source``."""
-    objects = []
+    """Parse case text; ``source`` names it in errors, ``name`` defaults to the stem of ``source``.
+    Interpenetrating blocks are refused (``check_overlaps``)."""
+    objects, lines = [], []
     for lineno, line in enumerate(text.splitlines(), start=1):
         tokens = line.split()
         if tokens and not tokens[0].startswith("#"):
             objects.append(_parse_line(tokens, f"{source}:{lineno}"))
+            lines.append(lineno)
     if not objects:
         raise CaseError(f"{source}: no object lines (the file is empty or holds only blanks and comments)")
+    check_overlaps(objects, source, lines)
     return Case(tuple(objects), name=Path(source).stem if name is None else name)
 
 

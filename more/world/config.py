@@ -26,7 +26,14 @@ class SimConfig:
         move_speed: gripper speed for grasp descents and lifts, m/s.
         grasp_depth: the grasp closes this far below the surface at the grasp pixel, metres (§5).
         lift_height: pad-bottom height the grasp lifts to, metres above the table.
-        grasp_success_height: the target counts as held when its centre is this high, metres.
+        grasp_success_height: the target counts as held when its centre is this high, metres, between
+            both pads.
+        grasp_squeeze: during a lift the pads are driven this far inside their measured gap, metres
+            (a force-limited gripper holds what it stopped on; driven to fully closed, the pads shot
+            slipping blocks out of the workspace).
+        release: how a failed lift puts down a block the pads still touch: ``open`` (open in place,
+            let it fall) or ``lower`` (carry it back to the grasp height first).
+        release_steps: at most this many steps letting a released block come to rest.
         guard_force: contact force on the gripper that stops a grasp descent, newtons (force guard).
         static_speed: every object slower than this (m/s) counts as static (§1).
         settle_steps: at most this many steps waiting for static after an action (a step count, never
@@ -58,6 +65,9 @@ class SimConfig:
     grasp_depth: float = 0.04
     lift_height: float = 0.2
     grasp_success_height: float = 0.1
+    grasp_squeeze: float = 0.005
+    release: str = "open"
+    release_steps: int = 240
     guard_force: float = 30.0
     static_speed: float = 5e-3
     settle_steps: int = 240
@@ -66,3 +76,7 @@ class SimConfig:
     blowup_distance: float = 1.0
     blowup_depth: float = 0.02
     blowup_height: float = 0.5
+
+    def __post_init__(self) -> None:
+        if self.release not in ("open", "lower"):
+            raise ValueError(f"sim.release must be 'open' or 'lower', got {self.release!r}")

@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
+import cv2
 import numpy as np
 
 from more.world.blocks import SHAPES
@@ -32,10 +34,26 @@ def parts_at(shape: str, x: float, y: float, yaw: float) -> list[np.ndarray]:
     return [p @ np.array([[c, s], [-s, c]]) + (x, y) for p in LOCAL_PARTS[shape]]
 
 
+def _rotation(euler: Sequence[float]) -> np.ndarray:
+    """``[3, 3]`` rotation of PyBullet's fixed-axis X, Y, Z Euler angles: Rz(yaw) Ry(pitch) Rx(roll)."""
+    (cr, sr), (cp, sp), (cy, sy) = ((math.cos(a), math.sin(a)) for a in euler)
+    return (np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]]) @ np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+            @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]]))
+
+
+def upright(obj: CaseObject, tolerance: float = 0.1) -> bool:
+    """The block stands on its top or bottom face (within ``tolerance`` radians): its footprint is exact."""
+    return abs(_rotation(obj.euler)[2, 2]) > math.cos(tolerance)
+
+
 def footprint(obj: CaseObject) -> list[np.ndarray]:
-    """Upright footprint: convex CCW parts ``[n_i, 2]``, world x, y in metres. Yaw only (roll and pitch
-    are ignored, so for a tipped-over block this is not its outline)."""
-    return parts_at(obj.shape, obj.position[0], obj.position[1], obj.euler[2])
+    """Footprint: convex CCW parts ``[n_i, 2]``, world x, y in metres, of a block standing on its bottom
+    face or, turned over (roll or pitch pi), on its top face (then mirrored). For a block tipped on a
+    side (``upright`` False) it is the yaw-turned footprint, not the block's outline."""
+    if not upright(obj) or _rotation(obj.euler)[2, 2] > 0:
+        return parts_at(obj.shape, obj.position[0], obj.position[1], obj.euler[2])
+    flat = _rotation(obj.euler)[:2, :2]  # a reflection: the part order turns clockwise, so reverse it
+    return [(part @ flat.T)[::-1] + obj.position[:2] for part in LOCAL_PARTS[obj.shape]]
 
 
 class Soup(NamedTuple):
@@ -86,3 +104,37 @@ def distance(s: Soup, t: Soup) -> float:
 def footprint_distance(a: CaseObject, b: CaseObject) -> float:
     """Distance between the upright footprints of two objects, metres; 0 when they touch or overlap."""
     return distance(soup(footprint(a), [a.position[:2]]), soup(footprint(b), [b.position[:2]]))
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """How two footprints interpenetrate. depth: twice the radius of the largest disc inside both,
+    metres (two blocks pushed d into each other along an axis give d); share: the overlap's area over
+    the smaller footprint's (0 to 1)."""
+
+    depth: float
+    share: float
+
+
+def overlap(a: CaseObject, b: CaseObject, resolution: float = 2.5e-4) -> Overlap:
+    """The overlap of the footprints of ``a`` and ``b`` (``Overlap(0, 0)`` when they are disjoint),
+    rasterised at ``resolution`` metres, so exact to about that."""
+    pa, pb = footprint(a), footprint(b)
+    if distance(soup(pa, [a.position[:2]]), soup(pb, [b.position[:2]])) > 0.0:
+        return Overlap(0.0, 0.0)
+    points = np.concatenate(pa + pb)
+    lo = points.min(axis=0) - 2 * resolution
+    size = np.ceil((points.max(axis=0) + 2 * resolution - lo) / resolution).astype(int)
+
+    def mask(parts: list[np.ndarray]) -> np.ndarray:
+        m = np.zeros((size[1], size[0]), np.uint8)
+        for part in parts:
+            cv2.fillConvexPoly(m, np.round((part - lo) / resolution).astype(np.int32), 1)
+        return m
+
+    ma, mb = mask(pa), mask(pb)
+    both = ma & mb
+    if not both.any():
+        return Overlap(0.0, 0.0)
+    depth = 2.0 * float(cv2.distanceTransform(both, cv2.DIST_L2, 5).max()) * resolution
+    return Overlap(depth, float(both.sum()) / float(min(ma.sum(), mb.sum())))

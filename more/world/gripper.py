@@ -115,6 +115,11 @@ class Gripper:
         """Sum of normal forces on both pads from every contact, newtons."""
         return float(sum(c[9] for b in self.pads for c in p.getContactPoints(bodyA=b, physicsClientId=self.client)))
 
+    def held(self, bodies: list[int]) -> list[int]:
+        """Bodies among ``bodies`` that both pads touch (within 0.5 mm): held between them."""
+        return [b for b in bodies
+                if all(p.getClosestPoints(pad, b, 0.0005, physicsClientId=self.client) for pad in self.pads)]
+
     def touching(self, bodies: list[int]) -> list[int]:
         """Bodies among ``bodies`` that a pad penetrates or touches (within 0.5 mm)."""
         return [b for b in bodies

@@ -19,8 +19,9 @@ from more.world.world import World
 
 PAPER_CASES = Path(__file__).resolve().parents[3] / "shared" / "paper-cases"
 """Where the paper's case files live when the workplace provides them (never copied into the project)."""
-GENERATOR_VERSION = 1
-"""Bump when the generators or the adversarial filter change, so cached suites are regenerated."""
+GENERATOR_VERSION = 2
+"""Bump when the generators or the adversarial filter change, so cached suites are regenerated
+(2: the filter's simulated grasps put down what they do not hold, issue 16)."""
 
 
 def paper_cases(folder: str = "simple") -> list[Case]:

@@ -335,18 +335,22 @@ class World:
 
     def _move(self, start: np.ndarray, end: np.ndarray, yaw: float, speed: float,
               gap: tuple[float, float] | None = None, pad_force: float | None = None,
-              stop_on_force: float | None = None) -> int:
+              stop_on_force: float | None = None, squeeze: float | None = None) -> int:
         """Drive the tip from ``start`` to ``end`` (metres, world) and the pad gap from ``gap[0]`` to
         ``gap[1]`` (metres; unchanged if None) in a straight line, tip and pads at most ``speed`` m/s,
-        constraint force ``pad_force`` (newtons, default ``gripper_force``). Stops early when the
-        contact force on the pads exceeds ``stop_on_force`` newtons (the force guard). Returns the
-        steps taken."""
+        constraint force ``pad_force`` (newtons, default ``gripper_force``); with ``squeeze`` (metres)
+        the pads are held that far inside their measured gap instead. Stops early when the contact
+        force on the pads exceeds ``stop_on_force`` newtons (the force guard). Returns the steps taken."""
         g0, g1 = gap if gap is not None else (self.gripper.gap, self.gripper.gap)
         travel = max(float(np.linalg.norm(end - start)), abs(g1 - g0))
         n = max(1, math.ceil(travel / (speed * self.config.time_step)))
+        held = None if squeeze is None else self.gripper.measured_gap() - squeeze
         for k in range(1, n + 1):
             f = k / n
-            self.gripper.drive(start + (end - start) * f, yaw, g0 + (g1 - g0) * f, pad_force=pad_force)
+            if held is not None:  # never wider than before: a block that pushes the pads apart is not let go
+                held = min(held, self.gripper.measured_gap() - squeeze)
+            width = g0 + (g1 - g0) * f if held is None else held
+            self.gripper.drive(start + (end - start) * f, yaw, width, pad_force=pad_force)
             self.step()
             if stop_on_force is not None and k % 4 == 0 and self.gripper.contact_force() > stop_on_force:
                 return k
@@ -384,7 +388,13 @@ class World:
         direction (sin angle, cos angle), i.e. ``angle`` is the image-plane angle atan2(d_row, d_col)
         of the closing axis (docs/REFERENCE.md §5: angle 0 closes along world y). The pads descend to
         ``grasp_depth`` below ``surface_z`` (metres above the table), close, and lift. Success only
-        when the *target* is held; a retrieved target is moved to ``BIN``."""
+        when the *target* is held; a retrieved target is moved to ``BIN``.
+
+        As a force-limited gripper does, the pads hold what they stopped on: during the lift they are
+        driven ``grasp_squeeze`` inside their measured gap, never towards fully closed, so a block
+        that slips falls out instead of being shot out by pads snapping shut. A block counts as held
+        when it is lifted above ``grasp_success_height`` between both pads; whatever else the pads
+        still touch after the lift is put down (``release``) before the gripper leaves."""
         cfg = self.config
         yaw = -angle  # the gripper's closing axis is its local y: R(yaw) y = (sin angle, cos angle)
         top = np.array([xy[0], xy[1], cfg.lift_height], dtype=float)
@@ -399,20 +409,43 @@ class World:
         steps += self._move(here, here, yaw, cfg.move_speed, (PAD_GAP_OPEN, PAD_GAP_CLOSED), cfg.finger_force)
         self.step(20)
         lift = np.array([here[0], here[1], cfg.lift_height])
-        steps += 20 + self._move(here, lift, yaw, cfg.move_speed, pad_force=cfg.finger_force)
+        steps += 20 + self._move(here, lift, yaw, cfg.move_speed, pad_force=cfg.finger_force,
+                                 squeeze=cfg.grasp_squeeze)
         pos = self.positions()
-        held = tuple(int(i) for i in np.flatnonzero(pos[:, 2] > cfg.grasp_success_height))
-        success = self.target_index in held and g.measured_gap() > PAD_GAP_CLOSED + 0.002
+        between = set(g.held(self.bodies))
+        held = tuple(i for i in np.flatnonzero(pos[:, 2] > cfg.grasp_success_height).tolist()
+                     if self.blocks[i].body in between)
+        success = self.target_index in held
         c = self.client
         for i in held:  # whatever was lifted leaves the table, as the reference drops it off the table
             b = self.blocks[i].body
             p.resetBasePositionAndOrientation(b, (BIN[0], BIN[1] + 0.06 * i, BIN[2]), (0, 0, 0, 1),
                                               physicsClientId=c)
             p.resetBaseVelocity(b, (0, 0, 0), (0, 0, 0), physicsClientId=c)
+        steps += self._release(here, yaw)
         g.set_spinning_friction(0.0)
         g.park()
         steps += self.settle()
         return self._finish(steps, success=success, held=held)
+
+    def _release(self, down: np.ndarray, yaw: float) -> int:
+        """Put down what the pads still touch after a lift that held nothing of it (a tilted block
+        on one pad, a block wedged between them), so that parking, a teleport, never flings it:
+        ``release`` ``open`` opens the pads where they are and lets it fall; ``lower`` first carries it
+        back down to the grasp height ``down`` (metres, world). Then the pads rise, open, at
+        ``move_speed``, to the lift height. Returns the steps taken (0 when nothing touches)."""
+        g, cfg = self.gripper, self.config
+        if not g.touching(self.bodies):
+            return 0
+        steps = 0
+        tip = g.tip.copy()
+        if cfg.release == "lower":
+            steps += self._move(tip, down, yaw, cfg.move_speed, pad_force=cfg.finger_force, squeeze=cfg.grasp_squeeze)
+            tip = g.tip.copy()
+        steps += self._move(tip, tip, yaw, cfg.move_speed, (g.gap, PAD_GAP_OPEN), cfg.finger_force)
+        up = np.array([tip[0], tip[1], max(cfg.lift_height, tip[2])])
+        steps += self._move(tip, up, yaw, cfg.move_speed)
+        return steps + self.settle(cfg.release_steps)
 
     def close(self) -> None:
         if self.client >= 0:
