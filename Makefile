@@ -11,7 +11,7 @@ export DVC_NO_ANALYTICS := 1
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo test test-all bench lint clean
+.PHONY: setup demo full test test-all bench lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -24,6 +24,17 @@ setup: $(STAMP)
 
 demo: setup
 	$(VENV)/bin/dvc repro
+
+# The full profile (5 trials per case everywhere) as a DVC run of the committed HEAD in a worktree of
+# its own, sharing this project's DVC cache (the stages it has in common with the default profile
+# are restored, not rerun); its report replaces reports/full. The workspace here is left as it is.
+FULL := runs/full-profile
+full: setup
+	rm -rf $(FULL) && git worktree prune
+	git worktree add --detach $(FULL) HEAD
+	cd $(FULL) && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
+		&& $(abspath $(PY)) -m pipelines.params profile=full && $(abspath $(VENV))/bin/dvc repro
+	rm -rf reports/full && cp -r $(FULL)/reports/out reports/full
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

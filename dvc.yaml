@@ -234,6 +234,8 @@ stages:
     outs:
       - runs/evaluate/${item.suite}/mcts-${item.budget}/episodes.csv:
           cache: false
+      - runs/evaluate/${item.suite}/mcts-${item.budget}/episodes.jsonl:   # the resume log: removed by DVC before a rerun
+          cache: false
       - runs/evaluate/${item.suite}/mcts-${item.budget}/summary.csv:
           cache: false
     metrics:
@@ -281,6 +283,8 @@ stages:
     outs:
       - runs/evaluate/${item.suite}/more-${item.budget}/episodes.csv:
           cache: false
+      - runs/evaluate/${item.suite}/more-${item.budget}/episodes.jsonl:   # the resume log: removed by DVC before a rerun
+          cache: false
       - runs/evaluate/${item.suite}/more-${item.budget}/summary.csv:
           cache: false
     metrics:
@@ -299,6 +303,8 @@ stages:
       deps: *guided_deps
       outs:
         - runs/evaluate/${item}/ppn-0/episodes.csv:
+            cache: false
+        - runs/evaluate/${item}/ppn-0/episodes.jsonl:   # the resume log: removed by DVC before a rerun
             cache: false
         - runs/evaluate/${item}/ppn-0/summary.csv:
             cache: false
@@ -365,7 +371,12 @@ stages:
     outs:
       - runs/ablate/data-${item.fraction}/more-${item.budget}/episodes.csv:
           cache: false
+      - runs/ablate/data-${item.fraction}/more-${item.budget}/episodes.jsonl:   # the resume log: removed by DVC before a rerun
+          cache: false
       - runs/ablate/data-${item.fraction}/more-${item.budget}/summary.csv:
+          cache: false
+    metrics:
+      - runs/ablate/data-${item.fraction}/more-${item.budget}/summary.json:
           cache: false
   ablate_depth:
     matrix:
@@ -384,7 +395,12 @@ stages:
     outs:
       - runs/ablate/depth-${item.depth}/more-${item.budget}/episodes.csv:
           cache: false
+      - runs/ablate/depth-${item.depth}/more-${item.budget}/episodes.jsonl:   # the resume log: removed by DVC before a rerun
+          cache: false
       - runs/ablate/depth-${item.depth}/more-${item.budget}/summary.csv:
+          cache: false
+    metrics:
+      - runs/ablate/depth-${item.depth}/more-${item.budget}/summary.json:
           cache: false
   ablate:
     cmd: >-
@@ -473,6 +489,8 @@ stages:
             cache: false
         - runs/lifelong/round-${key}/ppn/checkpoint.pt
         - runs/lifelong/round-${key}/eval/episodes.csv:
+            cache: false
+        - runs/lifelong/round-${key}/eval/episodes.jsonl:   # the resume log: removed by DVC before a rerun
             cache: false
         - runs/lifelong/round-${key}/eval/summary.csv:
             cache: false
@@ -581,9 +599,13 @@ stages:
       outs:
         - runs/real_eval/${key}/episodes.csv:
             cache: false
+        - runs/real_eval/${key}/episodes.jsonl:   # the resume log: removed by DVC before a rerun
+            cache: false
         - runs/real_eval/${key}/summary.csv:
             cache: false
         - runs/real_eval/${key}/perception.csv:
+            cache: false
+        - runs/real_eval/${key}/perception.jsonl:
             cache: false
       metrics:
         - runs/real_eval/${key}/summary.json:

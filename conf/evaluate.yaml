@@ -13,7 +13,8 @@ trials: 5
 limit: 0              # evaluate only the suite's first N cases (0: all)
 seed: 0
 record: first         # rerun recordings: first (trial of each case) | all | none (false = none)
-out: runs/evaluate/${planner.name}-${planner.budget}
+out: runs/evaluate/${cases.suite}/${planner.name}-${planner.budget}   # one folder per suite, planner and budget
+resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 # Fan-out of the (case, trial) items (more.infra.fanout). Keep workers: 1 for every reported figure: time
 # per case is only measured right one trial at a time with nothing else on the machine. More workers
 # (each with its own worlds and planner copy) give the same rows but the time columns, faster.

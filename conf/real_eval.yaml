@@ -31,7 +31,8 @@ perception:
   branch_levels: 2
   block_cost: 40.0
   edge_weight: 1.0
-out: runs/real_eval/${planner.name}-${planner.budget}
+out: runs/real_eval/${cases.suite}/${planner.name}-${planner.budget}
+resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 
 hydra:
   run:

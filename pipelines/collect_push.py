@@ -15,7 +15,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from more.evaluation.collect import Collector, collect, shard_specs
-from pipelines.compose import grasp_evaluators, play_stamp
+from pipelines.compose import case_suite, grasp_evaluators, play_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -25,7 +25,7 @@ def main(cfg: DictConfig) -> None:
     grasp, planning_grasp = grasp_evaluators(cfg.grasp)
     collector = Collector(instantiate(cfg.planner), instantiate(cfg.sim), grasp, planning_grasp,
                           instantiate(cfg.episode))
-    specs = shard_specs(instantiate(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
+    specs = shard_specs(case_suite(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
     # the stamp says how a shard is played: not which shards, where, nor on which workers or backend
     out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), play_stamp(cfg, cfg.planner),
                   stats=cfg.stats, executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))

@@ -18,7 +18,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from more.evaluation.trials import evaluate, record_mode
-from pipelines.compose import case_suite, grasp_evaluators
+from pipelines.compose import case_suite, grasp_evaluators, run_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -34,7 +34,8 @@ def main(cfg: DictConfig) -> None:
                             record=record_mode(cfg.record),
                             episode=instantiate(cfg.episode),
                             planning_grasp=planning_grasp, workers=int(cfg.workers), executor=str(cfg.executor),
-                            ray=OmegaConf.to_container(cfg.ray, resolve=True))
+                            ray=OmegaConf.to_container(cfg.ray, resolve=True), stamp=run_stamp(cfg, cases),
+                            resume=bool(cfg.resume))
     finally:
         if hasattr(planner, "close"):  # planner.workers > 1: its planning processes
             planner.close()

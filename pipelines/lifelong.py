@@ -38,7 +38,7 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
     """What round ``r`` plays, built from its config (``for_round``)."""
     grasp, planning_grasp = grasp_evaluators(c.grasp)
     sim, episode = instantiate(c.sim), instantiate(c.episode)
-    arrangements = lifelong.round_arrangements(lambda n: instantiate(c.collect.cases, n_cases=n), int(c.collect.base),
+    arrangements = lifelong.round_arrangements(lambda n: case_suite(c.collect.cases, n_cases=n), int(c.collect.base),
                                                int(c.collect.arrangements), r.index)
     specs = shard_specs(arrangements, list(c.collect.switches), int(c.collect.trials), int(c.seed))
     collector = Collector(instantiate(c.collect.planner), sim, grasp, planning_grasp, episode)
@@ -50,7 +50,8 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
 
     cases = OmegaConf.to_container(c.evaluate.cases, resolve=True)
     # the round trains the evaluated model: run_round adds its digest to the evaluation's stamp
-    eval_stamp = {**play_stamp(c, c.evaluate.planner, model=False), "cases": cases, "limit": int(c.evaluate.limit)}
+    eval_stamp = play_stamp(c, c.evaluate.planner, model=False, code=True,
+                            extra={"cases": cases, "limit": int(c.evaluate.limit), "trials": int(c.evaluate.trials)})
     return RoundWork(specs=specs, collector=collector, collect_stamp=play_stamp(c, c.collect.planner),
                      train=PPNTrainConfig(**OmegaConf.to_container(c.train, resolve=True)),
                      eval_cases=case_suite(c.evaluate.cases, int(c.evaluate.limit)), eval_planner=planner,

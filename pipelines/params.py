@@ -13,6 +13,8 @@ from pathlib import Path
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from more.infra.atomic import write_text
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -26,7 +28,7 @@ def compose_params(overrides: list[str] | None = None) -> str:
 
 def main(argv: list[str]) -> None:
     out = ROOT / "params.yaml"
-    out.write_text(compose_params(argv), encoding="utf-8")
+    write_text(out, compose_params(argv))
     print(f"{out.relative_to(ROOT)}: {' '.join(argv) or 'default profile'}")
 
 

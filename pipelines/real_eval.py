@@ -18,7 +18,7 @@ from omegaconf import DictConfig
 
 from more.evaluation.trials import record_mode
 from more.robot.evaluation import evaluate_robot
-from pipelines.compose import case_suite, grasp_evaluators
+from pipelines.compose import case_suite, grasp_evaluators, run_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -34,7 +34,8 @@ def main(cfg: DictConfig) -> None:
                                   trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
                                   record=record_mode(cfg.record),
                                   episode=instantiate(cfg.episode),
-                                  planning_grasp=planning_grasp, perception=perception)
+                                  planning_grasp=planning_grasp, perception=perception,
+                                  stamp=run_stamp(cfg, cases, extra=("robot", "perception")), resume=bool(cfg.resume))
     finally:
         robot.close()
     summary = (Path(cfg.out) / "summary.csv").read_text()

@@ -21,6 +21,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 
 from more.learning.ppn.labels import PushGeometry, label_maps, ppn_input, start_in_push_frame  # noqa: E402
 from more.learning.ppn.store import iter_shards  # noqa: E402
+from reports.plotting import save  # noqa: E402
 
 
 def draw(data: Path, out: Path, record: int | None = None) -> Path:
@@ -54,10 +55,7 @@ def draw(data: Path, out: Path, record: int | None = None) -> Path:
     fig.suptitle(f"{shard.name}, record {k}: push ({push.r0},{push.c0})->({push.r1},{push.c1}) in its push frame "
                  "(padded to 320, rotated so it points right)")
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=90)
-    plt.close(fig)
-    return out
+    return save(fig, out)
 
 
 def _geometry(r) -> PushGeometry:

@@ -9,6 +9,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from more.infra.atomic import atomic_write  # noqa: E402
+
 COLOURS = {"MORE": "tab:red", "MCTS": "tab:blue", "PPN": "tab:green"}
 
 
@@ -19,7 +21,7 @@ def colour(label: str) -> str:
 
 def save(fig, out: Path, dpi: int = 90) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
+    atomic_write(out, lambda tmp: fig.savefig(tmp, dpi=dpi, format=out.suffix.lstrip(".") or "png"))
     plt.close(fig)
     return out
 

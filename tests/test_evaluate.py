@@ -57,7 +57,7 @@ def test_evaluate_config_composes_and_shrinks():
         cfg = compose("evaluate", overrides=["planner.budget=3", "trials=1", "cases=dir", "cases.path=/x"])
     planner = instantiate(cfg.planner)
     assert isinstance(planner, TreePlanner) and planner.search.budget == 3 and planner.search.max_depth == 4
-    assert cfg.out == "runs/evaluate/mcts-3" and cfg.cases.path == "/x"
+    assert cfg.out == "runs/evaluate/dir-x/mcts-3" and cfg.cases.path == "/x"
 
 
 def _write_cases(folder: Path) -> Path:
@@ -103,7 +103,7 @@ def test_cli_writes_the_contract_csvs_and_verified_recordings(tmp_path):
     after = (out / "episodes.jsonl").read_text().splitlines()
     assert after[: len(before)] == before and len(after) == len(before) + 2
     assert len(pd.read_csv(out / "episodes.csv")) == 6
-    assert sorted(json.loads(x)["trial"] for x in after) == [0, 0, 1, 1, 2, 2]
+    assert sorted(json.loads(x)["trial"] for x in after[1:]) == [0, 0, 1, 1, 2, 2]  # after the stamp line
 
 
 def test_cli_bad_case_folder_names_it(tmp_path):

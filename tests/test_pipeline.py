@@ -162,3 +162,16 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
     assert "runs/lifelong/round-1/eval/summary.json" in metrics.stdout
     plots = dvc("plots", "show", "-o", str(tmp_path / "plots"))
     assert plots.returncode == 0 and (tmp_path / "plots" / "index.html").is_file(), plots.stderr
+    assert undeclared(project) == [], "files the stages wrote that no stage declares"
+
+
+def undeclared(project: Path) -> list[str]:
+    """Files under ``runs/`` that no stage of the project declares as an output, a metric or a plot
+    (Hydra's run folders and the generated-suite cache, ``runs/cases``, aside)."""
+    from dvc.repo import Repo  # noqa: PLC0415
+
+    with Repo(str(project)) as repo:
+        declared = [project / str(o.def_path) for s in repo.index.stages for o in s.outs]
+    return sorted(str(f.relative_to(project)) for f in (project / "runs").rglob("*")
+                  if f.is_file() and ".hydra-run" not in f.parts and f.parts[len(project.parts) + 1] != "cases"
+                  and not any(f == d or d in f.parents for d in declared))

@@ -43,6 +43,7 @@ from more.evaluation.episode import EpisodeConfig
 from more.evaluation.metrics import summarise
 from more.evaluation.trials import evaluate
 from more.infra.atomic import plain, write_json
+from more.infra.resume import read_rows
 from more.infra.stamp import digest, file_digest
 from more.learning.ppn.store import shard_paths
 from more.learning.ppn.train import PPNTrainConfig, train
@@ -210,18 +211,19 @@ def run_round(r: Round, w: RoundWork, progress: bool = True) -> dict:
     write_state(r.out, state)
 
     # (c) evaluate MORE-N with the new PPN
-    eval_stamp = digest({"model": file_digest(r.ppn_dir / "model.pt"), "settings": w.eval_stamp,
-                         "cases": [c.name for c in w.eval_cases], "trials": w.trials, "seed": w.seed})
-    if state.get("eval", {}).get("stamp") != eval_stamp:  # episodes of another model are never resumed
-        for name in ("episodes.jsonl", "episodes.csv", "summary.csv", "summary.json"):
-            (r.eval_dir / name).unlink(missing_ok=True)
+    settings = {**w.eval_stamp, "inputs": {**w.eval_stamp.get("inputs", {}),
+                                           "prior": file_digest(r.ppn_dir / "model.pt")}}
+    eval_stamp = digest(settings)
+    same = state.get("eval", {}).get("stamp") == eval_stamp
+    if not same:  # episodes of another model are never resumed: the old log is moved aside
         state["eval"] = {"stamp": eval_stamp, "wall_s": 0.0}
         write_state(r.out, state)
     log = r.eval_dir / "episodes.jsonl"
-    before = _lines(log)
+    before = _lines(log) if same else 0
     t0 = time.perf_counter()
     episodes = evaluate(w.eval_cases, w.eval_planner(r.ppn_dir), w.sim, w.grasp, trials=w.trials, seed=w.seed,
-                        out=r.eval_dir, record="none", episode=w.episode, planning_grasp=w.planning_grasp)
+                        out=r.eval_dir, record="none", episode=w.episode, planning_grasp=w.planning_grasp,
+                        stamp=settings, resume=same)
     work["trials"] = _lines(log) - before
     if work["trials"]:
         state["eval"]["wall_s"] = round(state["eval"]["wall_s"] + time.perf_counter() - t0, 2)
@@ -231,7 +233,7 @@ def run_round(r: Round, w: RoundWork, progress: bool = True) -> dict:
 
 
 def _lines(path: Path) -> int:
-    return len(path.read_text().splitlines()) if path.is_file() else 0
+    return len(read_rows(path)) if path.is_file() else 0
 
 
 def epoch_seconds(*train_dirs: Path) -> float:

@@ -9,7 +9,6 @@ the same as a serial run's. This process alone writes the outputs, as the trials
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import sys
@@ -17,6 +16,7 @@ import tempfile
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 from tqdm import tqdm
@@ -25,6 +25,7 @@ from more.evaluation.episode import Episode, EpisodeConfig, run_episode
 from more.evaluation.metrics import EPISODE_COLUMNS, summarise
 from more.infra.atomic import write_bytes, write_csv, write_json
 from more.infra.fanout import Fanout, RayConfig
+from more.infra.resume import open_log
 from more.infra.seeding import trial_seed
 from more.planning.planners import Planner
 from more.viz import NullRecorder, Recorder
@@ -121,7 +122,7 @@ def play_trial(worker: _TrialWorker, item: Trial) -> tuple[dict, bytes | None]:
 def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
              seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
              planning_grasp: GraspEvaluator | None = None, workers: int = 1, executor: str = "local",
-             ray: RayConfig | Mapping | None = None) -> pd.DataFrame:
+             ray: RayConfig | Mapping | None = None, stamp: Any = None, resume: bool = True) -> pd.DataFrame:
     """Every case x trial in simulation; returns the episodes table and writes the outputs of
     ``run_trials``. ``workers=1`` (the default) plays them one at a time in this process, as timing
     figures need; more fan the trials out (``more.infra.fanout``: ``executor`` local or ray), each worker
@@ -132,7 +133,7 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
                 return run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder,
                                    planning_grasp)
 
-            return run_trials(cases, planner, trials, seed, out, play, record)
+            return run_trials(cases, planner, trials, seed, out, play, record, stamp, resume)
     threads = max(1, (os.cpu_count() or 1) // workers) if executor == "local" else 0
     job = SimTrials(planner, sim, grasp, planning_grasp, episode, threads)
     fan = Fanout(executor, workers, RayConfig.of(ray))
@@ -144,15 +145,17 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
                     write_bytes(out / f"{item.name}.rrd", rrd)
                 yield item, row
 
-    return _run(cases, planner, trials, seed, out, record, play_all)
+    return _run(cases, planner, trials, seed, out, record, play_all, stamp, resume)
 
 
 def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: Path, play: Play,
-               record: str = "first") -> pd.DataFrame:
+               record: str = "first", stamp: Any = None, resume: bool = True) -> pd.DataFrame:
     """Play every case x trial with ``play``, one at a time in this process; returns the episodes
     table and writes ``episodes.csv``, ``summary.csv`` (and its row as ``summary.json``, DVC metrics)
     and the recordings into ``out``. Finished trials are appended to ``episodes.jsonl`` as they end,
-    so a killed run resumes where it stopped (same planner, budget and seeds)."""
+    so a killed run resumes where it stopped, but only a run of the same ``stamp`` (its resolved
+    settings, inputs and code, ``more.infra.stamp``; ``more.infra.resume``): another run's log is a
+    ``ResumeError``, or with ``resume`` False is moved aside and the trials are played afresh."""
 
     def play_all(todo: list[Trial]) -> Iterator[tuple[Trial, dict]]:
         for item in todo:
@@ -161,24 +164,22 @@ def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, 
                 ep = play(item.case, item.trial, item.seed, recorder)
             yield item, ep.row()
 
-    return _run(cases, planner, trials, seed, out, record, play_all)
+    return _run(cases, planner, trials, seed, out, record, play_all, stamp, resume)
 
 
 def _run(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: Path, record: str,
-         play_all: Callable[[list[Trial]], Iterator[tuple[Trial, dict]]]) -> pd.DataFrame:
+         play_all: Callable[[list[Trial]], Iterator[tuple[Trial, dict]]], stamp: Any, resume: bool) -> pd.DataFrame:
     out.mkdir(parents=True, exist_ok=True)
-    log = out / "episodes.jsonl"
-    done = _finished(log, planner)
     every = [Trial(c, t, trial_seed(seed, c.name, t), record == "all" or (record == "first" and t == 0))
              for c in cases for t in range(trials)]
-    todo = [x for x in every if (x.case.name, x.trial, x.seed) not in done]
-    with log.open("a") as sink:
+    with open_log(out / "episodes.jsonl", stamp, resume) as log:
+        done = {(r["case"], int(r["trial"]), int(r["seed"])): r for r in log.rows}
+        todo = [x for x in every if (x.case.name, x.trial, x.seed) not in done]
         bar = tqdm(total=len(every), initial=len(every) - len(todo), desc=f"{planner.name}-{planner.budget}",
                    unit="trial", dynamic_ncols=True)
         try:
             for item, row in play_all(todo):  # in the order they finish
-                sink.write(json.dumps(row) + "\n")
-                sink.flush()
+                log.append(row)
                 done[(item.case.name, item.trial, item.seed)] = row
                 bar.update()
                 bar.set_postfix(case=item.case.name, ok=row["completed"], actions=row["num_actions"])
@@ -194,19 +195,6 @@ def _run(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: P
     write_csv(out / "summary.csv", summary)
     write_json(out / "summary.json", summary.iloc[0].to_dict())  # DVC metrics; NaN (nothing solved) -> null
     return table
-
-
-def _finished(log: Path, planner: Planner) -> dict[tuple[str, int, int], dict]:
-    done: dict[tuple[str, int, int], dict] = {}
-    if log.is_file():
-        for line in log.read_text().splitlines():
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a line cut short by a kill: that trial runs again
-            if row.get("planner") == planner.name and row.get("budget") == planner.budget:
-                done[(row["case"], int(row["trial"]), int(row["seed"]))] = row
-    return done
 
 
 __all__ = ["evaluate", "run_trials", "Trial", "SimTrials", "play_trial", "trial_seed", "record_mode", "Episode"]

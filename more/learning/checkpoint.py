@@ -51,6 +51,13 @@ def resolve_device(device: str = "auto") -> torch.device:
     return torch.device(device)
 
 
+def save_trained(out: Path, model: nn.Module, name: str, kwargs: dict) -> None:
+    """A trained network into a training output folder: ``model.pt`` (weights) and ``model.json``
+    (``{"model": name, "kwargs": kwargs}``), both atomically; read back by ``load_trained``."""
+    atomic_save(model.state_dict(), out / "model.pt")
+    write_json(out / "model.json", {"model": name, "kwargs": kwargs})
+
+
 def load_trained(model_dir: str | Path, build: Callable[..., nn.Module]) -> nn.Module:
     """A trained network from a training output folder: ``model.json`` (``{"model": name, "kwargs":
     {...}}``, built with ``build(name, **kwargs)``) and ``model.pt`` (weights, ``weights_only``).

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from more.infra.atomic import write_text
 from more.robot.base import Intrinsics
 
 _INTRINSICS = ("width", "height", "fx", "fy", "cx", "cy")
@@ -91,7 +92,7 @@ def save_calibration(calibration: Calibration, path: str | Path) -> None:
     if calibration.depth_scale is not None:
         data["depth_scale"] = float(calibration.depth_scale)
     path = Path(path)
-    path.write_text(json.dumps(data, indent=2) if path.suffix == ".json" else yaml.safe_dump(data, sort_keys=False))
+    write_text(path, json.dumps(data, indent=2) if path.suffix == ".json" else yaml.safe_dump(data, sort_keys=False))
 
 
 def nominal_calibration() -> Calibration:

@@ -17,6 +17,7 @@ from pathlib import Path
 import pandas as pd
 from tqdm import tqdm
 
+from more.infra.atomic import write_csv
 from more.robot.perception import PerceptionConfig, perceive
 from more.robot.scene import PERCEPTION_COLUMNS, perception_summary, score
 from more.robot.sim_real import Perturbation, SimRealRobot
@@ -47,7 +48,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     with SimRealRobot(perturbation=Perturbation.none() if args.none else Perturbation()) as robot:
         rows = check_perception(cases, robot, seed=args.seed)
     if args.out:
-        pd.DataFrame(rows, columns=PERCEPTION_COLUMNS).to_csv(Path(args.out), index=False)
+        write_csv(Path(args.out), pd.DataFrame(rows, columns=PERCEPTION_COLUMNS))
     print(json.dumps(perception_summary(rows), indent=2))
     return 0
 

@@ -11,7 +11,6 @@ weights and ``model.json`` the architecture, both read by ``more.learning.gpn.ev
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from more.learning.checkpoint import atomic_save, open_run, start_run
+from more.learning.checkpoint import open_run, save_trained, start_run
 from more.learning.gpn.data import KIND_EXECUTED, iter_shards
 from more.learning.gpn.net import build_gpn, gpn_input
 from more.world.grasp import N_ORIENTATIONS
@@ -155,8 +154,7 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
                "lr": float(opt.param_groups[0]["lr"]), "seconds": time.perf_counter() - t0}
         history.append(row)
         run.save()
-    atomic_save(model.state_dict(), out / "model.pt")
-    (out / "model.json").write_text(json.dumps({"model": cfg.model, "kwargs": kwargs}, indent=2) + "\n")
+    save_trained(out, model, cfg.model, kwargs)
     return history[-1] if history else {}
 
 

@@ -20,7 +20,6 @@ DVC plots and metrics.
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -35,9 +34,9 @@ from tqdm import tqdm
 
 from more.learning.checkpoint import (
     CheckpointError,
-    atomic_save,
     load_checkpoint,
     open_run,
+    save_trained,
     start_run,
 )
 from more.learning.datasets import DatasetError
@@ -254,8 +253,7 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
         run.save()
     if stop < cfg.epochs:
         return history[-1]
-    atomic_save(model.state_dict(), out / "model.pt")
-    (out / "model.json").write_text(json.dumps({"model": cfg.model, "kwargs": kwargs}, indent=2) + "\n")
+    save_trained(out, model, cfg.model, kwargs)
     return history[-1] if history else {}
 
 
