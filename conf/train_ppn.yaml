@@ -2,7 +2,7 @@
 #   python -m pipelines.train_ppn                 # stage 1 -> runs/train_ppn/stage1
 #   python -m pipelines.train_ppn train=ppn_stage2 out=runs/train_ppn/stage2
 defaults:
-  - model: ppn_fast
+  - model: ppn_state
   - train: ppn_stage1
   - _self_
 

@@ -23,10 +23,6 @@ def grasp_evaluators(node: Any) -> tuple[GraspEvaluator, GraspEvaluator]:
     return execution, planning
 
 
-OmegaConf.register_new_resolver("basename", lambda path: Path(str(path)).name, replace=True)
-"""``${basename:<path>}``: a path's last part (``conf/cases/dir.yaml`` names its suite after its folder)."""
-
-
 def case_suite(node: Any, limit: int = 0, **overrides: Any) -> list[Case]:
     """A ``conf/cases`` node's cases, the first ``limit`` of them (0: all). A generated suite with a
     size ``n`` generates only those (its case i never depends on ``n``). The node's ``suite`` names the

@@ -101,7 +101,7 @@ def _table_section(tcfg, evaluate: Path, quoted: dict, name: str, kind: str, out
 
 def _targets(suite: Path) -> list[str]:
     checks = must_reach(suite)
-    lines = [f"## Targets (issue 6) on `{suite}`\n", "| target | met | ours |", "|---|---|---|"]
+    lines = [f"## The claim (issues 6 and 17) on `{suite}`\n", "| target | met | ours |", "|---|---|---|"]
     for claim, met, numbers in checks:
         lines.append(f"| {claim} | {'-' if met is None else 'yes' if met else '**no**'} | {numbers} |")
     if not checks:

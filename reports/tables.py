@@ -63,31 +63,41 @@ def _num(v, fmt: str) -> str:
 
 
 def must_reach(suite_dir: Path) -> list[tuple[str, bool | None, str]]:
-    """The issue's targets on one suite: (claim, met or None when a run is missing, the numbers)."""
+    """The claim of the paper on one suite, as issues 6 and 17 state it: (claim, met or None when a
+    run is missing, the numbers). Actions are compared case by case (paired, with the standard error
+    of the mean difference); times are ratios of the runs' mean seconds per case."""
     runs = find_runs(suite_dir)
     mcts50, more10, more50 = pick(runs, "mcts", 50), pick(runs, "more", 10), pick(runs, "more", 50)
     out: list[tuple[str, bool | None, str]] = []
+
+    def paired(run: RunDir) -> tuple[float, float, str]:
+        d, se, n = paired_difference(run, mcts50)
+        a, b = run.summary()["actions_per_case"], mcts50.summary()["actions_per_case"]
+        return d, se, f"{a:.2f} vs {b:.2f}; paired difference {d:+.2f} +- {se:.2f} (SE) over {n} cases"
+
+    def ratio(run: RunDir, most: float) -> tuple[str, bool, str]:
+        a, b = run.summary()["time_s"], mcts50.summary()["time_s"]
+        return (f"{run.label} time <= {most} x MCTS-50", bool(a / b <= most),
+                f"{a:.2f} s vs {b:.2f} s = {a / b:.2f} x")
+
     if mcts50 and more10:
-        d, se, n = paired_difference(more10, mcts50)
-        a, b = more10.summary(), mcts50.summary()
-        noise = 2 * se if not math.isnan(se) else 0.0
-        out.append(("MORE-10 needs no more actions than MCTS-50 (within 2 standard errors)",
-                    bool(d <= noise),
-                    f"{a['actions_per_case']:.2f} vs {b['actions_per_case']:.2f}; paired difference "
-                    f"{d:+.2f} +- {se:.2f} over {n} cases"))
-        ratio = a["time_s"] / b["time_s"]
-        out.append(("MORE-10 time <= 0.3 x MCTS-50", bool(ratio <= 0.3),
-                    f"{a['time_s']:.2f} s vs {b['time_s']:.2f} s = {ratio:.2f} x"))
+        d, se, numbers = paired(more10)
+        out.append(("MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors)",
+                    bool(d <= (2 * se if not math.isnan(se) else 0.0)), numbers))
+        out.append(ratio(more10, 0.3))
     if mcts50 and more50:
-        a, b = more50.summary(), mcts50.summary()
-        ratio = a["time_s"] / b["time_s"]
-        out.append(("MORE-50 time <= 0.5 x MCTS-50", bool(ratio <= 0.5),
-                    f"{a['time_s']:.2f} s vs {b['time_s']:.2f} s = {ratio:.2f} x"))
-        out.append(("MORE-50 equal or fewer actions than MCTS-50",
-                    bool(a["actions_per_case"] <= b["actions_per_case"]),
-                    f"{a['actions_per_case']:.2f} vs {b['actions_per_case']:.2f}"))
+        d, se, numbers = paired(more50)
+        out.append(("MORE-50 equal or fewer actions than MCTS-50", bool(more50.summary()["actions_per_case"]
+                                                                     <= mcts50.summary()["actions_per_case"]),
+                    numbers))
+        out.append(ratio(more50, 0.5))
     ppn = pick(runs, "ppn")
-    if ppn and runs:
+    if ppn:
+        s = ppn.summary()
+        ref = paper.TABLE_I["PPN"]
+        out.append(("PPN alone: <= 4.0 actions per case and >= 95 % completion (paper: "
+                    f"{ref[0]:.2f} / {ref[2]:.0%})", bool(s["actions_per_case"] <= 4.0 and s["completion"] >= 0.95),
+                    f"{s['actions_per_case']:.2f} actions, {s['completion']:.1%} completion"))
         times = {r.label: r.summary()["time_s"] for r in runs}
         fastest = min(times, key=times.__getitem__)
         out.append(("PPN fastest", fastest == "PPN",

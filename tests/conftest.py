@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+import pipelines  # noqa: F401 -- registers the configs' resolver for tests that compose them
 from more.world.suites import PAPER_CASES
 from more.world.world import World
 

@@ -176,14 +176,14 @@ def test_evaluation_with_two_workers_equals_serial(tmp_path):
     pd.testing.assert_frame_equal(serial.drop(columns=TIME_COLUMNS), parallel.drop(columns=TIME_COLUMNS))
     assert sorted(p.name for p in (tmp_path / "pool").glob("*.rrd")) == ["boxed-t0.rrd", "easy-t0.rrd"]
     assert all(p.stat().st_size > 1000 for p in (tmp_path / "pool").glob("*.rrd"))
-    assert len((tmp_path / "pool" / "episodes.jsonl").read_text().splitlines()) == 4
+    assert len((tmp_path / "pool" / "episodes.jsonl").read_text().splitlines()) == 1 + 4  # the stamp, 4 trials
     assert not list((tmp_path / "pool").glob(".*"))
 
 
 def test_planner_with_a_ppn_prior_pickles_to_workers():
     torch = pytest.importorskip("torch")
     torch.manual_seed(0)
-    prior = PPNPrior(model=build_ppn("ppn_fast", width=12, fpn_channels=12, input_size=64))
+    prior = PPNPrior(model=build_ppn("ppn_state", width=8, fpn_channels=8, input_size=64))
     planner = TreePlanner(name="more", budget=3, prior=prior)
     copy = pickle.loads(pickle.dumps(planner))
     with World() as world:

@@ -32,7 +32,7 @@ from more.world.suites import training_suite
 from pipelines.lifelong import for_round, round_zero, work_of
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY_MODEL = {"width": 12, "fpn_channels": 12, "input_size": 64}
+TINY_MODEL = {"width": 8, "fpn_channels": 8, "input_size": 64}
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +45,7 @@ def round0(tmp_path_factory) -> dict:
     specs = shard_specs(training_suite(seed=1, n_cases=3, min_objects=5, max_objects=6), [0, 1], 1, seed=0)
     collect(data, specs, collector, seed=0, workers=1, progress=False, stats=root / "push_data.stats.json")
     ppn = root / "stage2"
-    train(data, ppn, PPNTrainConfig(model="ppn_fast", model_kwargs=TINY_MODEL, epochs=1, lr=1e-3, val_every=2),
+    train(data, ppn, PPNTrainConfig(model="ppn_state", model_kwargs=TINY_MODEL, epochs=1, lr=1e-3, val_every=2),
           progress=False)
     return {"root": root, "data": data, "ppn": ppn}
 

@@ -167,3 +167,40 @@ def test_evaluate_cli_with_planning_workers(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     episodes = pd.read_csv(out / "episodes.csv")
     assert len(episodes) == 1 and episodes["decisions"].iloc[0] >= 1 and episodes["simulations"].iloc[0] > 0
+
+
+def test_the_prior_in_a_worker_gives_the_values_of_the_searching_process(worlds):
+    """MORE in parallel: the workers score the states they simulate (the PPN travels in the spec),
+    with the values the searching process's prior gives the same observation and candidates; the
+    searching process then scores only the root."""
+    import torch  # noqa: PLC0415
+    from fanout_work import CountingPrior  # noqa: PLC0415
+
+    from more.learning.ppn.net import build_ppn  # noqa: PLC0415
+    from more.learning.ppn.prior import PPNPrior  # noqa: PLC0415
+
+    torch.manual_seed(0)
+    prior = PPNPrior(model=build_ppn("ppn_state", width=8, fpn_channels=8, input_size=64))
+    execution, planning = worlds
+    model = PlanningModel(planning, GRASP, np.random.default_rng(0))
+    root = model.root(execution.snapshot())
+    pushes = model.actions(root.state)[:3]
+    spec = WorkerSpec(planning.config, GRASP, model.sampler, model.terminal_threshold, prior)
+    with SimulationPool(spec, 2) as pool:
+        steps = pool.run(planning.scene(), [(root.state.snapshot, p, 7, True) for p in pushes])
+    scored = [s for s in steps if s.valid and s.state.candidates]
+    assert scored, "some pushes lead to states with candidates"
+    for s in scored:
+        assert s.priors is not None and len(s.priors) == len(s.state.candidates)
+        here = prior.score(s.observation, list(s.state.candidates))
+        np.testing.assert_allclose(s.priors, here, rtol=0, atol=1e-5)
+
+    counting = CountingPrior(prior)
+    more = SearchConfig(budget=12, rules="more", max_depth=2, c=0.0, top_m=3, early_stop=False)
+    planner = TreePlanner(name="more", budget=12, search=more, prior=counting, workers=2)
+    try:
+        res, _ = decide(planner, worlds)
+    finally:
+        planner.close()
+    assert counting.calls == 1, "only the root is scored in the searching process"
+    assert res.stats.iterations == 12 and any(c.prior > 0 for c in res.root.children.values())

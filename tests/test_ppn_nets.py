@@ -1,10 +1,10 @@
-"""PPN architectures: shapes, the reference head's details, and a near-zero untrained output."""
+"""PPN architectures: shapes, the reference head's details, a near-zero untrained output, folding."""
 
 import torch
 from torch import nn
 
 from more.learning.backbone import count_parameters
-from more.learning.ppn.net import PPNFast, PPNPaper, build_ppn
+from more.learning.ppn.net import PPNPaper, PPNState, build_ppn
 
 
 def test_paper_ppn_matches_the_reference_layout():
@@ -23,60 +23,22 @@ def test_paper_ppn_matches_the_reference_layout():
         assert m(torch.rand(1, 2, 320, 320)).shape == (1, 1, 320, 320)
 
 
-def test_fast_ppn_reads_a_smaller_input_and_starts_near_zero():
+def test_state_ppn_reads_the_state_once_and_starts_near_zero():
     torch.manual_seed(0)
-    m = build_ppn("ppn_fast").eval()
-    assert isinstance(m, PPNFast) and m.input_size == 160
-    x = torch.zeros(3, 2, 160, 160)  # an obstacle (label 50) and the target, as ppn_input draws them
+    m = build_ppn("ppn_state").eval()
+    assert isinstance(m, PPNState) and m.frame == "state" and (m.input_size, m.directions) == (224, 16)
+    x = torch.zeros(3, 2, 224, 224)  # an obstacle (label 50) and the target, as state_input draws them
     x[:, 1, 60:80, 60:80] = 50 / 255
     x[:, :, 90:100, 70:90] = 1.0
     with torch.no_grad():
         y = m(x)
-    assert y.shape == (3, 1, 320, 320) and y.abs().mean() < 0.1
+    assert y.shape == (3, 16, 56, 56) and y.abs().mean() < 0.1
     assert count_parameters(m) < count_parameters(PPNPaper()) / 20
-    cl = build_ppn("ppn_fast").eval().to(memory_format=torch.channels_last)
+    cl = build_ppn("ppn_state").eval().to(memory_format=torch.channels_last)
     cl.load_state_dict(m.state_dict())
-    x = torch.rand(2, 2, 160, 160)
+    x = torch.rand(2, 2, 224, 224)
     with torch.no_grad():
         torch.testing.assert_close(cl(x), m(x), rtol=1e-4, atol=1e-5)
-
-
-def test_coarse_read_out_equals_the_upsampled_maps():
-    """Inference reads each push's 7x7 window straight from the coarse map; the values must be those
-    of the full 320 x 320 upsampled output, windows at the frame's borders included."""
-    import numpy as np  # noqa: PLC0415
-
-    from more.learning.ppn.labels import PushGeometry, read_values  # noqa: PLC0415
-    from more.learning.ppn.prior import score_pushes, window_values  # noqa: PLC0415
-
-    torch.manual_seed(0)
-    m = build_ppn("ppn_fast").eval()
-    rng = np.random.default_rng(0)
-    pushes = [PushGeometry(int(r), int(c), int(r) + int(dr), int(c) + int(dc)) for r, c, dr, dc in
-              zip(rng.integers(0, 224, 12), rng.integers(0, 224, 12), rng.integers(-50, 51, 12),
-                  rng.integers(-50, 51, 12), strict=True) if (dr, dc) != (0, 0)]
-    pushes += [PushGeometry(0, 0, 0, 50), PushGeometry(223, 223, 223, 173)]  # corners: clipped windows
-    coarse = torch.randn(len(pushes), 1, 40, 40)
-    full = torch.nn.functional.interpolate(coarse, size=(320, 320), mode="bilinear", align_corners=False)
-    np.testing.assert_allclose(window_values(coarse[:, 0].numpy(), pushes), read_values(full[:, 0].numpy(), pushes),
-                               rtol=0, atol=1e-5)
-    target = np.zeros((224, 224), np.uint8)
-    target[100:120, 100:130] = 255
-    objects = np.where(target > 0, 255, 0).astype(np.uint8)
-    with torch.inference_mode():
-        slow = score_pushes(_NoCoarse(m), target, objects, pushes)
-    np.testing.assert_allclose(score_pushes(m, target, objects, pushes), slow, rtol=0, atol=1e-5)
-
-
-class _NoCoarse(nn.Module):
-    """The same network without ``forward_coarse``: the full-output read-out path."""
-
-    def __init__(self, net: nn.Module) -> None:
-        super().__init__()
-        self.net, self.input_size = net, net.input_size
-
-    def forward(self, x):
-        return self.net(x)
 
 
 def test_batchnorm_folding_keeps_the_outputs():
@@ -85,7 +47,7 @@ def test_batchnorm_folding_keeps_the_outputs():
     from more.learning.backbone import fuse_batchnorm  # noqa: PLC0415
 
     torch.manual_seed(0)
-    m = build_ppn("ppn_fast")
+    m = build_ppn("ppn_state")
     for bn in (b for b in m.modules() if isinstance(b, nn.BatchNorm2d)):  # non-trivial statistics
         bn.running_mean.uniform_(-0.5, 0.5)
         bn.running_var.uniform_(0.5, 2.0)
@@ -94,11 +56,11 @@ def test_batchnorm_folding_keeps_the_outputs():
     m.eval()
     fused = fuse_batchnorm(copy.deepcopy(m))
     assert not any(isinstance(b, nn.BatchNorm2d) for b in fused.modules())
-    x = torch.rand(3, 2, 160, 160)
+    x = torch.rand(3, 2, 224, 224)
     with torch.no_grad():
         torch.testing.assert_close(fused(x), m(x), rtol=1e-4, atol=1e-5)
     try:
-        fuse_batchnorm(build_ppn("ppn_fast").train())
+        fuse_batchnorm(build_ppn("ppn_state").train())
     except ValueError as e:
         assert "eval" in str(e)
     else:

@@ -20,7 +20,7 @@ from more.learning.checkpoint import CheckpointError
 from more.learning.ppn.labels import PushGeometry
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import PPNPrior, load_model, score_pushes
-from more.learning.ppn.train import PPNTrainConfig, PushData, agreement, random_hit_rate, train, weighted_loss
+from more.learning.ppn.train import PPNTrainConfig, PushData, agreement, random_hit_rate, state_loss, train
 from more.planning.planners import TreePlanner
 from more.search import SearchConfig
 from more.viz import rerun_cli_env
@@ -29,7 +29,7 @@ from more.world.config import SimConfig
 from more.world.suites import training_suite
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY_MODEL = {"width": 12, "fpn_channels": 12, "input_size": 64}
+TINY_MODEL = {"width": 8, "fpn_channels": 8, "input_size": 64}
 
 
 @pytest.fixture(scope="module")
@@ -50,19 +50,21 @@ def data(data_dir) -> PushData:
 
 
 def cfg(**kw) -> PPNTrainConfig:
-    base = dict(model="ppn_fast", model_kwargs=TINY_MODEL, epochs=1, batch_size=8, lr=1e-3, val_every=2, seed=0)
+    base = dict(model="ppn_state", model_kwargs=TINY_MODEL, epochs=1, batch_size=8, lr=1e-3, val_every=2, seed=0,
+                channels_last=False)  # oneDNN aborts in some narrow channels_last backward passes (PPNTrainConfig)
     return PPNTrainConfig(**{**base, **kw})
 
 
 def test_a_few_steps_reduce_the_loss(data):
     torch.manual_seed(0)
-    model = build_ppn("ppn_fast", **TINY_MODEL)
-    x, t, w = data.batch(np.arange(8), model.input_size)
-    assert x.shape == (8, 2, 64, 64) and t.shape == w.shape == (8, 320, 320)
+    model = build_ppn("ppn_state", **TINY_MODEL)
+    groups = data.nodes(np.arange(len(data.records)))[:4]
+    x, labels = data.node_batch(groups, model.input_size)
+    assert x.shape == (4, 2, 64, 64) and labels.target.shape == (sum(map(len, groups)), 224, 224)
     opt = torch.optim.Adam(model.parameters(), lr=3e-3)
     losses = []
     for _ in range(20):
-        loss = weighted_loss(model(x), t, w, 0.8)
+        loss = state_loss(model(x), labels, 0.8)
         opt.zero_grad()
         loss.backward()
         opt.step()
@@ -90,6 +92,7 @@ class Constant(nn.Module):
     """Scores every push equally, so the ranking is the records' order (stable sort)."""
 
     input_size = 32
+    frame = "push"
 
     def __init__(self) -> None:
         super().__init__()
@@ -128,7 +131,7 @@ def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
     assert straight["val_records"] > 0 and straight["train_records"] > 0
     # reload: model.pt through load_model scores exactly as the checkpoint's weights do
     model = load_model(tmp_path / "straight", device="cpu")
-    again = build_ppn("ppn_fast", **TINY_MODEL)
+    again = build_ppn("ppn_state", **TINY_MODEL)
     again.load_state_dict(torch.load(tmp_path / "straight" / "checkpoint.pt", weights_only=True)["model"])
     rows = data.records[data.records["parent"] == data.records["parent"].iloc[0]]
     pushes = [PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)) for r in rows.itertuples()]
@@ -142,7 +145,7 @@ def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
         c = compose("train_ppn", overrides=["train=ppn_stage2"])
     assert (c.train.batch_size, c.train.lr, c.train.init) == (28, 1e-5, "runs/train_ppn/stage1/model.pt")
-    assert c.train.beta == 0.8 and c.model.name == "ppn_fast"
+    assert c.train.beta == 0.8 and c.model.name == "ppn_state"
     one = tmp_path / "one"
     train(data, one, cfg(), progress=False)
     two = tmp_path / "two"
@@ -152,7 +155,7 @@ def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
     conv = "backbone.body.conv1.weight"
     torch.testing.assert_close(a[conv], b[conv], rtol=0, atol=1e-5)  # lr ~0: stage 2 stays at stage 1
     assert out["epoch"] == 1
-    with pytest.raises(CheckpointError, match="model.pt: does not fit ppn_fast"):
+    with pytest.raises(CheckpointError, match="model.pt: does not fit ppn_state"):
         train(data, tmp_path / "three", cfg(init=str(one / "model.pt"), model_kwargs={**TINY_MODEL, "width": 16}),
               progress=False)
 

@@ -77,13 +77,17 @@ def test_targets_are_judged_from_the_same_numbers(hard):
     d, se, n = paired_difference(pick(find_runs(hard), "more", 10), pick(find_runs(hard), "mcts", 50))
     assert (d, n) == (pytest.approx(-0.5), 2) and se == pytest.approx(0.5)  # A: 3 - 4, B: 2 - 2
     checks = {claim: (met, numbers) for claim, met, numbers in must_reach(hard)}
-    assert checks["MORE-10 needs no more actions than MCTS-50 (within 2 standard errors)"][0] is True
+    met, numbers = checks["MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors)"]
+    assert met is True and numbers.endswith("paired difference -0.50 +- 0.50 (SE) over 2 cases")
     met, numbers = checks["MORE-10 time <= 0.3 x MCTS-50"]
     assert met is True and numbers == "1.50 s vs 10.50 s = 0.14 x"
     met, numbers = checks["MORE-50 time <= 0.5 x MCTS-50"]
     assert met is True and numbers == "5.00 s vs 10.50 s = 0.48 x"
-    assert checks["MORE-50 equal or fewer actions than MCTS-50"] == (False, "3.50 vs 3.00")  # A 5, B 2
+    met, numbers = checks["MORE-50 equal or fewer actions than MCTS-50"]  # A 5 - 4, B 2 - 2
+    assert met is False and numbers == "3.50 vs 3.00; paired difference +0.50 +- 0.50 (SE) over 2 cases"
     assert checks["PPN fastest"][0] is True
+    met, numbers = checks["PPN alone: <= 4.0 actions per case and >= 95 % completion (paper: 3.68 / 100%)"]
+    assert met is False and numbers == "11.50 actions, 75.0% completion"
 
 
 def test_ablation_table_joins_main_runs_fractions_and_depths(hard, tmp_path):

@@ -73,7 +73,7 @@ def rows_of(out: Path) -> list[dict]:
 @pytest.fixture(scope="module")
 def models(tmp_path_factory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("models")
-    return {"ppn": model_dir(root / "ppn", build_ppn, "ppn_fast", 0, **TINY_PPN),
+    return {"ppn": model_dir(root / "ppn", build_ppn, "ppn_state", 0, **TINY_PPN),
             "gpn": model_dir(root / "gpn", build_gpn, "gpn_fast", 0)}
 
 
@@ -97,7 +97,7 @@ def test_a_changed_setting_never_reuses_a_row(what, folder, models, tmp_path):
     first = rows_of(out)
     assert len(first) == 2
     if what == "ppn model":  # the same folder, other weights: only the digest of model.pt can tell
-        model_dir(models["ppn"].parent / "ppn", build_ppn, "ppn_fast", 1, **TINY_PPN)
+        model_dir(models["ppn"].parent / "ppn", build_ppn, "ppn_state", 1, **TINY_PPN)
     with pytest.raises(ResumeError) as e:
         run(folder, out, *changed)
     message = str(e.value)
@@ -108,7 +108,7 @@ def test_a_changed_setting_never_reuses_a_row(what, folder, models, tmp_path):
     aside = [p for p in out.glob("episodes.*.jsonl")]
     assert len(aside) == 1 and [json.loads(x) for x in aside[0].read_text().splitlines()[1:]] == first
     if what == "ppn model":
-        model_dir(models["ppn"], build_ppn, "ppn_fast", 0, **TINY_PPN)  # back for the other tests
+        model_dir(models["ppn"], build_ppn, "ppn_state", 0, **TINY_PPN)  # back for the other tests
 
 
 def test_an_edit_of_the_code_changes_the_version_and_refuses_the_log(folder, tmp_path, monkeypatch):

@@ -15,7 +15,7 @@ collect_push:
   budget: 300           # N_max per decision while collecting (docs/REFERENCE.md §8)
   workers: 2
 train_ppn:
-  model: ppn_fast
+  model: ppn_state
   stage1_epochs: 4      # paper: 50
   stage2_epochs: 1      # paper: 20
 evaluate:

@@ -19,6 +19,7 @@ import numpy as np
 
 from more.planning.model import PlanningModel
 from more.planning.planners import TreePlanner
+from more.search import SearchConfig
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import generate_suite
 from more.world.cases import Case
@@ -88,18 +89,43 @@ def bench_grasp_check(world: World, cases: list[Case]) -> float:
     return _median_ms([_timed(lambda obs=obs: grasp.evaluate(obs)) for _, obs in _cycle(world, cases, REPS)])
 
 
-_DECISIONS: dict[int, list[float]] = {}
-"""MCTS-50 decision seconds by worker count (1 and 2), measured once per process."""
+_DECISIONS: dict[tuple[str, int], list[float]] = {}
+"""Decision seconds by (rules, worker count), measured once per process."""
+TRAINED_PPN = Path("runs/train_ppn/stage2")
+"""MORE's prior in the benchmarks: this trained PPN when present, else an untrained ``ppn_state``."""
 
 
-def _mcts50_decisions(world: World, workers: int) -> list[float]:
-    """One MCTS-50 decision (seconds) from the start state of each generated adversarial case, for
-    three rollout seeds: 66 decisions, serial and with 2 planning workers in turn, so that both see
-    the same machine (this VM's speed drifts by 20 % within minutes). The workers start before the
-    first decision is timed (once per run)."""
-    if workers not in _DECISIONS:
+def _more_prior():
+    import torch  # noqa: PLC0415
+
+    from more.learning.backbone import fuse_batchnorm  # noqa: PLC0415
+    from more.learning.ppn.net import build_ppn  # noqa: PLC0415
+    from more.learning.ppn.prior import PPNPrior  # noqa: PLC0415
+
+    if (TRAINED_PPN / "model.pt").is_file():
+        print(f"[bench] MORE's prior: {TRAINED_PPN}", file=sys.stderr, flush=True)
+        return PPNPrior(TRAINED_PPN, device="cpu")
+    print("[bench] MORE's prior: an untrained ppn_state (no runs/train_ppn/stage2)", file=sys.stderr, flush=True)
+    torch.manual_seed(0)
+    return PPNPrior(model=fuse_batchnorm(build_ppn("ppn_state").eval()).to(memory_format=torch.channels_last))
+
+
+def _planner(rules: str, workers: int, prior) -> TreePlanner:
+    if rules == "mcts":
+        return TreePlanner(budget=50, workers=workers)
+    search = SearchConfig(rules="more", max_depth=2, c=0.0, top_m=3)  # conf/planner/more.yaml
+    return TreePlanner(name="more", budget=50, search=search, prior=prior, workers=workers)
+
+
+def _decisions(world: World, rules: str, workers: int) -> list[float]:
+    """One ``rules``-50 decision (seconds) from the start state of each generated adversarial case, for
+    three seeds: 66 decisions, serial and with 2 planning workers in turn, so that both see the same
+    machine (this VM's speed drifts by 20 % within minutes). The workers start before the first
+    decision is timed (once per run)."""
+    if (rules, workers) not in _DECISIONS:
         suite = generated_cases(0, 22, 0, str(SUITE_DIR))
-        planners = {1: TreePlanner(budget=50), 2: TreePlanner(budget=50, workers=2)}
+        prior = _more_prior() if rules == "more" else None
+        planners = {w: _planner(rules, w, prior) for w in (1, 2)}
         grasp = AnalyticGrasp()
         out: dict[int, list[float]] = {1: [], 2: []}
         with World(world.config) as planning:
@@ -108,28 +134,38 @@ def _mcts50_decisions(world: World, workers: int) -> list[float]:
                 for case in suite:
                     world.load(case)
                     planning.load(case)
+                    obs = world.observe()
                     for w, planner in planners.items():
                         model = PlanningModel(planning, grasp, np.random.default_rng(seed))
-                        out[w].append(_timed(lambda m=model, p=planner, s=seed: p.plan(m, world.snapshot(),
-                                                                                        np.random.default_rng(s))))
+                        out[w].append(_timed(lambda m=model, p=planner, s=seed, o=obs: p.plan(
+                            m, world.snapshot(), np.random.default_rng(s), o)))
         planners[2].close()
-        _DECISIONS.update(out)
-    return _DECISIONS[workers]
+        _DECISIONS.update({(rules, w): v for w, v in out.items()})
+    return _DECISIONS[(rules, workers)]
 
 
 def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
-    """Median serial MCTS-50 decision, seconds (``_mcts50_decisions``)."""
-    return statistics.median(_mcts50_decisions(world, 1))
+    """Median serial MCTS-50 decision, seconds (``_decisions``)."""
+    return statistics.median(_decisions(world, "mcts", 1))
+
+
+def _speedup(world: World, rules: str) -> float:
+    serial, parallel = _decisions(world, rules, 1), _decisions(world, rules, 2)
+    print(f"[bench] {rules.upper()}-50 decision: serial median {statistics.median(serial):.2f} s, 2 workers "
+          f"{statistics.median(parallel):.2f} s", file=sys.stderr, flush=True)
+    return sum(serial) / sum(parallel)
 
 
 def bench_parallel_speedup_2w(world: World, cases: list[Case]) -> float:
     """Decision throughput of MCTS-50 with ``planner.workers=2`` over the serial search: the same 66
     decisions' total serial seconds / total 2-worker seconds (the searches differ in their random
     rollouts and candidate orders, so they are compared over the suite, not decision by decision)."""
-    serial, parallel = _mcts50_decisions(world, 1), _mcts50_decisions(world, 2)
-    print(f"[bench] MCTS-50 decision: serial median {statistics.median(serial):.2f} s, 2 workers "
-          f"{statistics.median(parallel):.2f} s", file=sys.stderr, flush=True)
-    return sum(serial) / sum(parallel)
+    return _speedup(world, "mcts")
+
+
+def bench_more50_speedup_2w(world: World, cases: list[Case]) -> float:
+    """The same for MORE-50, whose workers also score the states they simulate with the PPN."""
+    return _speedup(world, "more")
 
 
 def _bench_gpn(name: str, world: World, cases: list[Case], reps: int) -> float:
@@ -170,9 +206,9 @@ def _bench_ppn(name: str, world: World, cases: list[Case], reps: int) -> float:
 
 
 def bench_ppn_state(world: World, cases: list[Case]) -> float:
-    """CPU default PPN (ppn_fast): every candidate push of one state in one batch (input rotation,
-    forward, window max), ms."""
-    return _bench_ppn("ppn_fast", world, cases, REPS)
+    """CPU default PPN (ppn_state): every candidate push of one state (the state's input, one forward,
+    each candidate's read-out), ms."""
+    return _bench_ppn("ppn_state", world, cases, REPS)
 
 
 def bench_ppn_paper_state(world: World, cases: list[Case]) -> float:
@@ -199,8 +235,9 @@ BENCHES: dict[str, Callable[[World, list[Case]], float]] = {
     "ppn_paper_state_ms": bench_ppn_paper_state,
     "mcts50_decision_s": bench_mcts50_decision,
     "parallel_speedup_2w": bench_parallel_speedup_2w,
+    "more50_speedup_2w": bench_more50_speedup_2w,
 }
-UNITS = {"parallel_speedup_2w": "x"}
+UNITS = {"parallel_speedup_2w": "x", "more50_speedup_2w": "x"}
 
 
 def main(argv: list[str] | None = None) -> int:

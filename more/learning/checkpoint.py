@@ -58,6 +58,13 @@ def save_trained(out: Path, model: nn.Module, name: str, kwargs: dict) -> None:
     write_json(out / "model.json", {"model": name, "kwargs": kwargs})
 
 
+def mismatch(error: RuntimeError) -> str:
+    """A short account of ``load_state_dict``'s error: its first mismatch and how many there are."""
+    kinds = ("size mismatch", "Missing", "Unexpected")
+    lines = [ln.strip() for ln in str(error).splitlines() if ln.strip().startswith(kinds)]
+    return f"{lines[0]}{f' (and {len(lines) - 1} more)' if len(lines) > 1 else ''}" if lines else str(error)[:300]
+
+
 def load_trained(model_dir: str | Path, build: Callable[..., nn.Module]) -> nn.Module:
     """A trained network from a training output folder: ``model.json`` (``{"model": name, "kwargs":
     {...}}``, built with ``build(name, **kwargs)``) and ``model.pt`` (weights, ``weights_only``).
@@ -72,7 +79,7 @@ def load_trained(model_dir: str | Path, build: Callable[..., nn.Module]) -> nn.M
     try:
         model.load_state_dict(load_checkpoint(weights))
     except RuntimeError as e:
-        raise CheckpointError(f"{weights}: does not fit {spec['model']} ({e})") from None
+        raise CheckpointError(f"{weights}: does not fit {spec['model']} ({mismatch(e)})") from None
     return model
 
 

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from more.search.types import Step
+from more.search.types import Prior, Step
 from more.world.grasp import GraspEvaluator
 from more.world.observation import Observation
 from more.world.pushes import Push, SamplerConfig, sample_pushes
@@ -53,6 +53,8 @@ class PlanningModel:
         sampler: push candidate settings.
         terminal_threshold: grasp score above which a state is graspable.
         observer: called with every valid simulated state (None: nobody watches).
+        prior: scores the candidates ``simulate`` samples (a planning worker's; None: the search
+            asks its own prior).
         simulated: transitions simulated so far.
     """
 
@@ -62,6 +64,7 @@ class PlanningModel:
     sampler: SamplerConfig = field(default_factory=SamplerConfig)
     terminal_threshold: float = TERMINAL_THRESHOLD
     observer: Observer | None = None
+    prior: Prior | None = None
     simulated: int = 0
 
     def root(self, snapshot: Snapshot) -> Step:
@@ -79,7 +82,8 @@ class PlanningModel:
 
     def simulate(self, snapshot: Snapshot, action: Push, seed: int | None = None, expand: bool = False) -> Step:
         """``action`` from ``snapshot``; with a ``seed`` and ``expand``, the new state carries its candidates
-        (shuffled by ``seed``): a planning worker's job (``more.planning.pool``)."""
+        (shuffled by ``seed``) and, with a ``prior``, their priors: a planning worker's job
+        (``more.planning.pool``)."""
         world = self.world
         world.restore(snapshot)
         out = world.push(*action.to_world(world.workspace))
@@ -92,7 +96,10 @@ class PlanningModel:
         if seed is None or not expand or step.graspable:
             return step
         pushes = tuple(sample_pushes(obs, np.random.default_rng(seed), self.sampler))
-        return Step(SimState(step.state.snapshot, obs, pushes), obs, step.reward, step.graspable)
+        priors = None
+        if self.prior is not None and pushes:
+            priors = tuple(float(v) for v in self.prior.score(obs, pushes))
+        return Step(SimState(step.state.snapshot, obs, pushes), obs, step.reward, step.graspable, priors=priors)
 
     def saw(self, obs: Observation) -> None:
         """Tell the observer about a simulated state (the ``simulated``-th transition)."""

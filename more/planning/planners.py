@@ -72,7 +72,8 @@ class TreePlanner:
     def pool_for(self, model: PlanningModel) -> SimulationPool:
         """The planning workers for ``model``'s world, evaluator and sampler: started on first use (or
         when those change), then kept for every later decision."""
-        spec = WorkerSpec(model.world.config, model.grasp, model.sampler, model.terminal_threshold)
+        prior = self.prior if named(self.search.rules).uses_prior else None  # scored in the workers
+        spec = WorkerSpec(model.world.config, model.grasp, model.sampler, model.terminal_threshold, prior)
         if self._pool is None or self._pool.spec != spec:  # evaluators compare by identity: one per run
             self.close()
             self._pool = SimulationPool(spec, int(self.workers))

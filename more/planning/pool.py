@@ -27,7 +27,7 @@ import numpy as np
 
 from more.infra.dispatch import Dispatcher, WorkerError
 from more.planning.model import PlanningModel
-from more.search.types import Step
+from more.search.types import Prior, Step
 from more.world.config import SimConfig
 from more.world.grasp import GraspEvaluator
 from more.world.observation import Observation
@@ -46,12 +46,15 @@ class WorkerSpec:
     Attributes:
         sim: the planning world's settings. grasp: scores states (terminal check and reward).
         sampler: push candidate settings. terminal_threshold: grasp score above which a state is graspable.
+        prior: scores the candidates of the states the worker simulates (MORE's PPN, one thread per
+            worker), so the search's prior costs the searching process nothing; None for MCTS.
     """
 
     sim: SimConfig
     grasp: GraspEvaluator
     sampler: SamplerConfig
     terminal_threshold: float
+    prior: Prior | None = None
 
 
 class _ObservationSlot:
@@ -103,7 +106,8 @@ def setup_worker(spec: WorkerSpec, slot: str) -> _Planner:
     if "torch" in sys.modules:  # a network evaluator: one thread per worker, the workers share the cores
         sys.modules["torch"].set_num_threads(1)
     return _Planner(PlanningModel(World(spec.sim), spec.grasp, np.random.default_rng(0), spec.sampler,
-                                  terminal_threshold=spec.terminal_threshold), _ObservationSlot(slot))
+                                  terminal_threshold=spec.terminal_threshold, prior=spec.prior),
+                    _ObservationSlot(slot))
 
 
 def close_worker(worker: _Planner) -> None:

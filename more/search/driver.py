@@ -87,8 +87,8 @@ class _Run:
             acts = list(self.model.actions(step.state))
             self.actions[uid], self.originals[uid] = acts, list(acts)
             if self.rules.uses_prior and acts:
-                values = np.clip(np.asarray(self.prior.score(step.observation, acts), float), 0.0,
-                                 self.config.prior_max)
+                raw = step.priors if step.priors is not None else self.prior.score(step.observation, acts)
+                values = np.clip(np.asarray(raw, float), 0.0, self.config.prior_max)
                 self.priors[uid] = dict(zip(acts, values.tolist(), strict=True))
         return self.actions[uid]
 

@@ -25,6 +25,9 @@ class Step:
         graspable: the state is terminal because the target can be grasped (q > 1.0).
         valid: False when the action could not be simulated or left the workspace: the action is
             pruned and every other field is meaningless.
+        priors: the prior of each of the state's actions, in ``model.actions(state)``'s order, when
+            the model scored them where it simulated the state (a planning worker); None: the search
+            asks its ``Prior``.
     """
 
     state: Any
@@ -32,6 +35,7 @@ class Step:
     reward: float = 0.0
     graspable: bool = False
     valid: bool = True
+    priors: tuple[float, ...] | None = None
 
 
 class TransitionModel(Protocol):

@@ -13,6 +13,12 @@ other objects 50, 60, ..., background 0). The network input is their pair divide
 
 Deviations (half a pixel): the rotation centre is the frame's exact centre (159.5, 159.5), not the
 reference's OpenCV pixel (160, 160), so a rotation by pi maps the padded image onto itself.
+
+The per-state network (``PPNState``) sees the state in the *world frame* instead (``state_input``)
+and is trained on the same labels carried back there (``world_label_maps``: built in the push frame
+as §10 says, then rotated back and cropped to 224 x 224); its direction channels are blended by
+``direction_blend``. ``symmetry`` applies one of the square's 8 rotations and reflections to a
+state's images and pushes alike (its training augmentation).
 """
 
 from __future__ import annotations
@@ -148,6 +154,57 @@ def label_maps(objects: np.ndarray, push: PushGeometry, label: float, visits: in
     target[thin_air] = 0.0
     weight[thin_air] = THIN_AIR_WEIGHT
     return target, weight
+
+
+def state_input(target: np.ndarray, objects: np.ndarray, size: int = IMAGE) -> np.ndarray:
+    """``[2, size, size]`` float32: the state's target mask and object label image / 255 in the world
+    frame (area-averaged when ``size`` < 224), the input of ``PPNState``."""
+    out = np.stack([target, objects]).astype(np.float32)
+    if size != IMAGE:
+        out = np.stack([cv2.resize(c, (size, size), interpolation=cv2.INTER_AREA) for c in out])
+    return out * (1.0 / 255.0)
+
+
+def world_label_maps(objects: np.ndarray, push: PushGeometry, label: float,
+                     visits: int) -> tuple[np.ndarray, np.ndarray]:
+    """``label_maps`` carried into the world frame: the push-frame maps rotated back (nearest) and
+    cropped to the ``[224, 224]`` heightmap, so that pixel ``(r, c)`` is the label of pushing from
+    ``(r, c)`` in this push's direction."""
+    target, weight = label_maps(objects, push, label, visits)
+    back = cv2.invertAffineTransform(rotation(push.degrees))
+    crop = slice(OFFSET, OFFSET + IMAGE)
+    return tuple(cv2.warpAffine(m, back, (PADDED, PADDED), flags=cv2.INTER_NEAREST, borderMode=cv2.BORDER_CONSTANT,
+                                borderValue=0)[crop, crop] for m in (target, weight))
+
+
+def direction_blend(degrees: float, directions: int) -> tuple[int, int, float]:
+    """``(k0, k1, a)``: a push in image direction ``degrees`` reads ``(1 - a) channel k0 + a channel
+    k1`` of a network whose channel k points at ``360 k / directions`` degrees (k1 = k0 + 1, circular)."""
+    u = (degrees % 360.0) / (360.0 / directions)
+    k0 = int(np.floor(u)) % directions
+    return k0, (k0 + 1) % directions, float(u - np.floor(u))
+
+
+def symmetry(image: np.ndarray, turns: int, flip: bool) -> np.ndarray:
+    """One of the 8 symmetries of the square on a ``[..., 224, 224]`` image: ``flip`` mirrors the
+    columns, then ``turns`` quarter turns counter-clockwise on screen (``np.rot90``)."""
+    out = image[..., ::-1] if flip else image
+    return np.ascontiguousarray(np.rot90(out, turns, axes=(-2, -1)))
+
+
+def symmetric_push(push: PushGeometry, turns: int, flip: bool) -> PushGeometry:
+    """``push`` moved as ``symmetry`` moves the image pixels."""
+    n = IMAGE - 1
+
+    def move(r: int, c: int) -> tuple[int, int]:
+        if flip:
+            c = n - c
+        for _ in range(turns % 4):
+            r, c = n - c, r
+        return r, c
+
+    (r0, c0), (r1, c1) = move(push.r0, push.c0), move(push.r1, push.c1)
+    return PushGeometry(r0, c0, r1, c1)
 
 
 def read_values(output: np.ndarray, pushes: Sequence[PushGeometry]) -> np.ndarray:

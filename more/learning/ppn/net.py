@@ -1,21 +1,23 @@
-"""Push prediction networks (PPN): the value of pushing from each pixel towards +column.
+"""Push prediction networks (PPN): the value of a push from its start pixel, as the search's prior.
 
-Both models share one interface::
+Two designs, told apart by ``frame``:
 
-    model(x: Tensor[B, 2, s, s]) -> Tensor[B, 1, 320, 320]
+* ``PPNState`` (``frame = "state"``), the CPU default: **one forward per state**. Input ``[B, 2, s, s]``,
+  the state's target mask and object label image in the world frame (``more.learning.ppn.labels.
+  state_input``); output ``[B, K, s/4, s/4]``, channel k the value of pushing from each pixel in the
+  image-plane direction 2 pi k / K (atan2(d_row, d_col)). A push's value is read at its start pixel
+  from the map upsampled bilinearly to 224 x 224, interpolated linearly between the two nearest
+  direction channels, as the max over the 7 x 7 window (``more.learning.ppn.prior.direction_values``).
+  ResNet-18 (width 16) + FPN (32) -> P2, conv3x3, BN, ReLU, conv1x1 -> K = 16. Its cost does not grow
+  with the number of candidates (``ppn_state_ms``).
+* ``PPNPaper`` (``frame = "push"``), the reference design (docs/REFERENCE.md §10), for GPU use: one
+  input per candidate, the state rotated into that push's frame so it points right, ResNet-34-FPN P2
+  (width 64, FPN 256) at 320, head conv3x3 256->256 and 256->128 without padding (80 -> 76), BN,
+  ReLU; bilinear (align corners) to 160; conv1x1 128->32, BN, ReLU; bilinear to 320; conv1x1 32->1;
+  no biases. ``model(x: [B, 2, 320, 320]) -> [B, 1, 320, 320]``, unclipped (§13.14).
 
-``x`` is ``more.learning.ppn.labels.ppn_input`` at ``s = model.input_size`` (target mask, object label image,
-both in [0, 1], in the push's frame: padded to 320 and rotated so the push points right). The output is
-in the same frame at 320 x 320, unclipped (docs/REFERENCE.md §10 and §13.14); a push's value is the max
-over the 7x7 window at its rotated start pixel (``more.learning.ppn.labels.read_values``).
-
-* ``PPNPaper``: the reference design (§10), for GPU use: ResNet-34-FPN P2 (width 64, FPN 256) at 320,
-  head conv3x3 256->256 and 256->128 without padding (80 -> 76), BN, ReLU; bilinear (align corners)
-  to 160; conv1x1 128->32, BN, ReLU; bilinear to 320; conv1x1 32->1; no biases.
-* ``PPNFast``: the CPU default. The same shape of network at half the resolution (input 160, 4 mm per
-  pixel) and a narrow trunk: ResNet-18 (width 16) + FPN (24) -> P2 at 40 x 40; conv3x3 24->24, BN,
-  ReLU; conv1x1 24->1; bilinear to 320. ~40 ms for the ~22 candidates of a state on this 2-core CPU
-  (``ppn_state_ms``), against ~5 s for ``PPNPaper``.
+Both are trained on the labels of §10 (``more.learning.ppn.labels``): in the push frame for
+``PPNPaper``, carried back into the world frame for ``PPNState``.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from torch import Tensor, nn
 from more.learning.backbone import NormKind, ResNetFPN, init_weights, is_channels_last
 
 OUTPUT_SIZE = 320
-"""Side of every PPN output (the padded push frame)."""
+"""Side of ``PPNPaper``'s output (the padded push frame)."""
 
 
 class PPNPaperHead(nn.Module):
@@ -62,6 +64,7 @@ class PPNPaper(nn.Module):
     """
 
     input_size = OUTPUT_SIZE
+    frame = "push"
 
     def __init__(self, depth: int = 34, width: int = 64, fpn_channels: int = 256, norm: NormKind = "batch",
                  head_channels: tuple[int, int, int] = (256, 128, 32)) -> None:
@@ -76,49 +79,46 @@ class PPNPaper(nn.Module):
         return self.head(self.backbone(x), OUTPUT_SIZE)
 
 
-class PPNFast(nn.Module):
-    """CPU push network (see the module docstring).
+class PPNState(nn.Module):
+    """The per-state push network (see the module docstring).
 
     Args:
-        width: ResNet layer-1 channels (16). fpn_channels: FPN and head channels (24).
-        depth: 18 or 34. norm: backbone normalisation. input_size: side of the input (160).
+        width: ResNet layer-1 channels (16). fpn_channels: FPN and head channels (32).
+        depth: 18 or 34. norm: backbone normalisation. input_size: side of the input (224: the
+            heightmap's own 2 mm pixels). directions: K, the direction channels (16: 22.5 degrees apart).
 
     The last conv starts near zero (std 0.01, bias 0), so an untrained net predicts ~0 everywhere,
     which the weighted SmoothL1 loss (mostly zero targets) starts close to.
     """
 
-    def __init__(self, width: int = 16, fpn_channels: int = 24, depth: int = 18, norm: NormKind = "batch",
-                 input_size: int = 160) -> None:
+    frame = "state"
+
+    def __init__(self, width: int = 16, fpn_channels: int = 32, depth: int = 18, norm: NormKind = "batch",
+                 input_size: int = 224, directions: int = 16) -> None:
         super().__init__()
-        self.input_size = int(input_size)
+        self.input_size, self.directions = int(input_size), int(directions)
         self.backbone = ResNetFPN(depth, width, 2, fpn_channels, norm)
         f = fpn_channels
         self.head = nn.Sequential(nn.Conv2d(f, f, 3, padding=1, bias=False), nn.BatchNorm2d(f), nn.ReLU(inplace=True))
-        self.predict = nn.Conv2d(f, 1, 1)
+        self.predict = nn.Conv2d(f, self.directions, 1)
         init_weights(self.head)
         nn.init.normal_(self.predict.weight, std=0.01)
         nn.init.zeros_(self.predict.bias)
 
     def forward(self, x: Tensor) -> Tensor:
-        return F.interpolate(self.forward_coarse(x), size=(OUTPUT_SIZE, OUTPUT_SIZE), mode="bilinear",
-                             align_corners=False)
-
-    def forward_coarse(self, x: Tensor) -> Tensor:
-        """``[n, 1, s/4, s/4]``: the map ``forward`` upsamples bilinearly to 320. Inference reads its
-        values at a few pixels from this directly (``more.learning.ppn.prior``), sparing the upsampling."""
         if is_channels_last(self):
             x = x.contiguous(memory_format=torch.channels_last)
         return self.predict(self.head(self.backbone(x)))
 
 
-PPN_MODELS: dict[str, type[nn.Module]] = {"ppn_fast": PPNFast, "ppn_paper": PPNPaper}
+PPN_MODELS: dict[str, type[nn.Module]] = {"ppn_state": PPNState, "ppn_paper": PPNPaper}
 
 
 def build_ppn(name: str, **kwargs: object) -> nn.Module:
-    """``PPNFast`` (``"ppn_fast"``) or ``PPNPaper`` (``"ppn_paper"``), built with ``kwargs``."""
+    """``PPNState`` (``"ppn_state"``) or ``PPNPaper`` (``"ppn_paper"``), built with ``kwargs``."""
     if name not in PPN_MODELS:
         raise ValueError(f"unknown PPN {name!r}; choose from {sorted(PPN_MODELS)}")
     return PPN_MODELS[name](**kwargs)
 
 
-__all__ = ["OUTPUT_SIZE", "PPN_MODELS", "PPNFast", "PPNPaper", "PPNPaperHead", "build_ppn"]
+__all__ = ["OUTPUT_SIZE", "PPN_MODELS", "PPNPaper", "PPNPaperHead", "PPNState", "build_ppn"]

@@ -1,8 +1,10 @@
 """The trained PPN as the search's prior (``more.search.Prior``) and as the PPN-only planner's scorer.
 
-``score_pushes`` scores every candidate push of one state in one batch: each candidate gets its own
-input rotated into its push frame (docs/REFERENCE.md §10 "Inference"), and its value is the max of the
-output over the 7x7 window at its rotated start pixel, clipped to [0, 1.2].
+``score_pushes`` scores every candidate push of one state, clipped to [0, 1.2]. A per-state network
+(``PPNState``) runs once on the state and each candidate reads its value at its start pixel
+(``direction_values``); the paper's network gets one input per candidate, rotated into its push
+frame, in one batch (docs/REFERENCE.md §10 "Inference"), and a value is the max of the output over
+the 7x7 window at the rotated start pixel.
 """
 
 from __future__ import annotations
@@ -17,15 +19,17 @@ from torch import nn
 from more.learning.backbone import fuse_batchnorm
 from more.learning.checkpoint import load_trained, resolve_device
 from more.learning.ppn.labels import (
+    IMAGE,
     READ_WINDOW,
     VALUE_MAX,
     PushGeometry,
+    direction_blend,
     ppn_input,
     read_values,
-    start_in_push_frame,
     state_images,
+    state_input,
 )
-from more.learning.ppn.net import OUTPUT_SIZE, build_ppn
+from more.learning.ppn.net import build_ppn
 from more.world.observation import Observation
 from more.world.pushes import Push
 
@@ -37,7 +41,7 @@ def geometry(push: Push) -> PushGeometry:
 @torch.inference_mode()
 def score_pushes(model: nn.Module, target: np.ndarray, objects: np.ndarray, pushes: Sequence[PushGeometry],
                  device: torch.device | None = None, clip: bool = True) -> np.ndarray:
-    """``[len(pushes)]`` values of the pushes from one state (one forward of ``len(pushes)`` inputs).
+    """``[len(pushes)]`` values of the pushes from one state.
 
     Args:
         model: a PPN in eval mode (``more.learning.ppn.net``).
@@ -49,19 +53,19 @@ def score_pushes(model: nn.Module, target: np.ndarray, objects: np.ndarray, push
     if not pushes:
         return np.zeros(0, np.float32)
     device = device or next(model.parameters()).device
-    x = torch.from_numpy(ppn_input(target, objects, pushes, model.input_size)).to(device)
-    coarse = getattr(model, "forward_coarse", None)
-    if coarse is not None:
-        values = window_values(coarse(x)[:, 0].float().cpu().numpy(), pushes)
+    if model.frame == "state":
+        x = torch.from_numpy(state_input(target, objects, model.input_size)[None]).to(device)
+        values = direction_values(model(x)[0].float().cpu().numpy(), pushes)
     else:
+        x = torch.from_numpy(ppn_input(target, objects, pushes, model.input_size)).to(device)
         values = read_values(model(x)[:, 0].float().cpu().numpy(), pushes)
     return np.clip(values, 0.0, VALUE_MAX) if clip else values
 
 
-def _bilinear_weights(pixels: np.ndarray, size: int) -> np.ndarray:
-    """``[len(pixels), size]``: the weights of a coarse axis of ``size`` in the output pixels of
-    PyTorch's bilinear upsampling to ``OUTPUT_SIZE`` (align_corners=False)."""
-    src = np.maximum((pixels + 0.5) * (size / OUTPUT_SIZE) - 0.5, 0.0)
+def bilinear_weights(pixels: np.ndarray, size: int, full: int = IMAGE) -> np.ndarray:
+    """``[len(pixels), size]``: how PyTorch's bilinear upsampling (align_corners=False) of an axis of
+    ``size`` to ``full`` makes each of the ``pixels`` of the full axis out of the coarse ones."""
+    src = np.maximum((pixels + 0.5) * (size / full) - 0.5, 0.0)
     i0 = np.floor(src).astype(int)
     i1 = np.minimum(i0 + 1, size - 1)
     frac = src - i0
@@ -71,17 +75,19 @@ def _bilinear_weights(pixels: np.ndarray, size: int) -> np.ndarray:
     return w
 
 
-def window_values(coarse: np.ndarray, pushes: Sequence[PushGeometry]) -> np.ndarray:
-    """``read_values`` of the coarse maps ``[n, h, w]`` upsampled to 320, computed on each 7x7 window
-    only (separable bilinear weights): the same values without the n x 320 x 320 upsampling."""
+def direction_values(coarse: np.ndarray, pushes: Sequence[PushGeometry]) -> np.ndarray:
+    """Each push's value from a per-state output ``[K, h, w]``: the max over the 7x7 window at its
+    start pixel of the map upsampled bilinearly to 224 x 224 and blended between the two direction
+    channels nearest its direction (``direction_blend``); computed on each window only (separable
+    bilinear weights), the same values as upsampling the whole map."""
     half = READ_WINDOW // 2
     values = np.empty(len(pushes), np.float32)
     for k, push in enumerate(pushes):
-        r, c = (int(round(v)) for v in start_in_push_frame(push))
-        rows = np.arange(max(r - half, 0), min(r + half + 1, OUTPUT_SIZE))
-        cols = np.arange(max(c - half, 0), min(c + half + 1, OUTPUT_SIZE))
-        window = _bilinear_weights(rows, coarse.shape[1]) @ coarse[k] @ _bilinear_weights(cols, coarse.shape[2]).T
-        values[k] = window.max()
+        rows = np.arange(max(push.r0 - half, 0), min(push.r0 + half + 1, IMAGE))
+        cols = np.arange(max(push.c0 - half, 0), min(push.c0 + half + 1, IMAGE))
+        k0, k1, a = direction_blend(push.degrees, len(coarse))
+        blend = (1.0 - a) * coarse[k0] + a * coarse[k1]
+        values[k] = (bilinear_weights(rows, coarse.shape[1]) @ blend @ bilinear_weights(cols, coarse.shape[2]).T).max()
     return values
 
 

@@ -1,8 +1,11 @@
 """Training of the push prediction network on MCTS trees (paper §IV-C, docs/REFERENCE.md §10).
 
-One record = one input (the parent state in the push's frame) and its label and weight maps
-(``more.learning.ppn.labels.label_maps``). Loss: SmoothL1 (beta 0.8, no reduction) times the weight map,
-summed over pixels and divided by the batch size. Two stages as the paper, each a call of ``train``:
+For the paper's network one record = one input (the parent state in the push's frame) and its
+label and weight maps (``more.learning.ppn.labels.label_maps``). The per-state network trains a
+tree node at a time: one input (the parent state in the world frame) and every child record's maps
+carried into that frame (``world_label_maps``), each read from the output channel of its push's
+direction (``state_loss``). Loss: SmoothL1 (beta 0.8, no reduction) times the weight map, summed
+over pixels and divided by the number of records. Two stages as the paper, each a call of ``train``:
 stage 1 from scratch (batch 8, lr 1e-4, cosine annealing to 1e-8 over its epochs), stage 2 from stage
 1's weights (batch 28, lr 1e-5). Unlike the reference, arrangements are split into training and
 held-out validation (every ``val_every``-th arrangement by name, with all its switches and trials),
@@ -21,7 +24,7 @@ DVC plots and metrics.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from math import comb
 from pathlib import Path
@@ -35,12 +38,21 @@ from tqdm import tqdm
 from more.learning.checkpoint import (
     CheckpointError,
     load_checkpoint,
+    mismatch,
     open_run,
     save_trained,
     start_run,
 )
 from more.learning.datasets import DatasetError
-from more.learning.ppn.labels import PushGeometry, label_maps, ppn_input
+from more.learning.ppn.labels import (
+    PushGeometry,
+    label_maps,
+    ppn_input,
+    state_input,
+    symmetric_push,
+    symmetry,
+    world_label_maps,
+)
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import score_pushes
 from more.learning.ppn.store import iter_shards
@@ -59,10 +71,10 @@ class PPNTrainConfig:
     threads (0 = default);
     channels_last: train in that memory format (~1.5x faster here). With torch 2.13's oneDNN some
     narrow channels_last nets crash (SIGSEGV) in the backward pass of odd-sized batches (measured:
-    ``ppn_fast`` at width 12 and input 160; the default width 16 runs every size tried, 1-9, 27, 28);
-    set it False if a custom model dies that way."""
+    the old rotated-input CPU net at width 12 and input 160; width 16 ran every size tried, 1-9,
+    27, 28); set it False if a custom model dies that way."""
 
-    model: str = "ppn_fast"
+    model: str = "ppn_state"
     model_kwargs: dict | None = None
     epochs: int = 8
     batch_size: int = 8
@@ -76,6 +88,7 @@ class PPNTrainConfig:
     val_every: int = 4
     data_ratio: float = 1.0
     mirror: bool = True
+    node_batch: int = 4
     seed: int = 0
     threads: int = 0
     channels_last: bool = True
@@ -142,6 +155,67 @@ class PushData:
         return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws))
 
 
+    def nodes(self, rows: np.ndarray) -> list[np.ndarray]:
+        """``rows`` grouped by tree node (their parent state), in the order of the parents."""
+        parents = self.records["parent"].to_numpy()[rows]
+        order = np.argsort(parents, kind="stable")
+        cuts = np.flatnonzero(np.diff(parents[order])) + 1
+        return [rows[g] for g in np.split(order, cuts)]
+
+    def node_batch(self, groups: Sequence[np.ndarray], input_size: int, moves: Sequence[tuple[int, bool]] | None = None
+                   ) -> tuple[torch.Tensor, StateLabels]:
+        """The per-state network's batch of tree nodes ``groups`` (``nodes``): inputs ``[B, 2, s, s]``,
+        one per node, and the labels of every child record in the world frame; with ``moves``, node
+        b's images and pushes are moved by the symmetry ``moves[b]`` (``labels.symmetry``)."""
+        xs, index, blends, ts, ws = [], [], [], [], []
+        for b, group in enumerate(groups):
+            p = int(self.records["parent"].iloc[int(group[0])])
+            target, objects = self.target[p], self.objects[p]
+            turns, flip = moves[b] if moves is not None else (0, False)
+            if turns or flip:
+                target, objects = symmetry(target, turns, flip), symmetry(objects, turns, flip)
+            xs.append(state_input(target, objects, input_size))
+            for i in group:
+                r = self.records.iloc[int(i)]
+                g = symmetric_push(PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)), turns, flip)
+                tm, wm = world_label_maps(objects, g, float(r.label), int(r.visits))
+                index.append(b)
+                blends.append(g.degrees)
+                ts.append(tm)
+                ws.append(wm)
+        labels = StateLabels(torch.tensor(index), torch.tensor(blends, dtype=torch.float64),
+                             torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws)))
+        return torch.from_numpy(np.stack(xs)), labels
+
+
+@dataclass(frozen=True)
+class StateLabels:
+    """The child records of a per-state batch. index: ``[R]`` the node (input) of each record;
+    degrees: ``[R]`` its push direction; target, weight: ``[R, 224, 224]`` world-frame label maps."""
+
+    index: torch.Tensor
+    degrees: torch.Tensor
+    target: torch.Tensor
+    weight: torch.Tensor
+
+
+def state_loss(coarse: torch.Tensor, labels: StateLabels, beta: float) -> torch.Tensor:
+    """The weighted SmoothL1 of ``weighted_loss`` for a per-state network: each record's map is its
+    node's output ``[K, h, w]`` blended between the two direction channels nearest its push and
+    upsampled bilinearly to 224 x 224; summed over pixels, divided by the number of records. Equal
+    to the mean of every record's loss computed alone (``tests/test_ppn_state.py``)."""
+    k = coarse.shape[1]
+    u = torch.remainder(labels.degrees, 360.0) / (360.0 / k)
+    k0 = torch.floor(u).long() % k
+    a = (u - torch.floor(u)).to(coarse.dtype)[:, None, None]
+    rows = coarse[labels.index]
+    blend = (1 - a) * rows[torch.arange(len(k0)), k0] + a * rows[torch.arange(len(k0)), (k0 + 1) % k]
+    pred = nn.functional.interpolate(blend[:, None], size=labels.target.shape[-2:], mode="bilinear",
+                                     align_corners=False)[:, 0]
+    loss = nn.functional.smooth_l1_loss(pred, labels.target, reduction="none", beta=beta) * labels.weight
+    return loss.sum() / len(k0)
+
+
 def data_folders(data: str | Path | Sequence[str | Path]) -> list[Path]:
     """``data`` as a list of dataset folders (one folder, or a list of them); ``DatasetError`` when
     empty or when a folder is named twice (its records would count double)."""
@@ -197,10 +271,37 @@ def agreement(model: nn.Module, data: PushData, rows: np.ndarray, ks: tuple[int,
 def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: float, batch_size: int = 32) -> float:
     model.eval()
     total = 0.0
+    if model.frame == "state":
+        groups = data.nodes(rows)
+        for b in range(0, len(groups), 4):
+            x, labels = data.node_batch(groups[b:b + 4], model.input_size)
+            total += float(state_loss(model(x), labels, beta)) * len(labels.index)
+        return total / max(len(rows), 1)
     for b in range(0, len(rows), batch_size):
         x, t, w = data.batch(rows[b:b + batch_size], model.input_size)
         total += float(weighted_loss(model(x), t, w, beta)) * len(x)
     return total / max(len(rows), 1)
+
+
+def _epoch(model: nn.Module, data: PushData, rows: np.ndarray, cfg: PPNTrainConfig,
+           rng: np.random.Generator) -> Iterator[torch.Tensor]:
+    """One epoch's batch losses in a random order: tree nodes for a per-state network (each under a
+    random symmetry with ``mirror``), records for a push-frame one (half flipped with ``mirror``)."""
+    if model.frame == "state":
+        groups = data.nodes(rows)
+        groups = [groups[i] for i in rng.permutation(len(groups))]
+        for b in range(0, len(groups), cfg.node_batch):
+            chunk = groups[b:b + cfg.node_batch]
+            moves = [(int(rng.integers(4)), bool(rng.integers(2))) for _ in chunk] if cfg.mirror else None
+            x, labels = data.node_batch(chunk, model.input_size, moves)
+            yield state_loss(model(x), labels, cfg.beta)
+        return
+    order = rows[rng.permutation(len(rows))]
+    for b in range(0, len(order), cfg.batch_size):
+        batch = order[b:b + cfg.batch_size]
+        mirror = rng.random(len(batch)) < 0.5 if cfg.mirror else None
+        x, t, w = data.batch(batch, model.input_size, mirror)
+        yield weighted_loss(model(x), t, w, cfg.beta)
 
 
 def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, config: PPNTrainConfig | None = None,
@@ -222,7 +323,7 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
         try:
             model.load_state_dict(load_checkpoint(cfg.init))
         except RuntimeError as e:  # another architecture
-            raise CheckpointError(f"{cfg.init}: does not fit {cfg.model} {kwargs} ({e})") from None
+            raise CheckpointError(f"{cfg.init}: does not fit {cfg.model} {kwargs} ({mismatch(e)})") from None
     if cfg.channels_last:
         model = model.to(memory_format=torch.channels_last)
     run = open_run(model, cfg, out)
@@ -233,14 +334,9 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
                       initial=start, total=cfg.epochs, dynamic_ncols=True):
         t0 = time.perf_counter()
         rng = np.random.default_rng([cfg.seed, epoch])
-        order = train_rows[rng.permutation(len(train_rows))]
         model.train()
         losses = []
-        for b in range(0, len(order), cfg.batch_size):
-            rows = order[b:b + cfg.batch_size]
-            mirror = rng.random(len(rows)) < 0.5 if cfg.mirror else None
-            x, t, w = dataset.batch(rows, model.input_size, mirror)
-            loss = weighted_loss(model(x), t, w, cfg.beta)
+        for loss in _epoch(model, dataset, train_rows, cfg, rng):
             opt.zero_grad()
             loss.backward()
             opt.step()
