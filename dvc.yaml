@@ -204,13 +204,20 @@ stages:
       budget: ${evaluate.budgets}
     cmd: >-
       python -m pipelines.evaluate planner=mcts planner.budget=${item.budget} cases=${item.suite}
+      grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
       out=runs/evaluate/${item.suite}/mcts-${item.budget}
     params:
+      - grasp
       - evaluate.trials
       - evaluate.limit
       - seed
     deps:
+      - runs/train_gpn/model.pt
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/gpn
       - conf/planner/mcts.yaml
       - more/__init__.py
       - more/infra
@@ -247,13 +254,17 @@ stages:
       budget: ${evaluate.budgets}
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${item.suite}
+      grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
       out=runs/evaluate/${item.suite}/more-${item.budget}
     params:
+      - grasp
       - evaluate.trials
       - evaluate.limit
       - seed
     deps: &guided_deps
+      - runs/train_gpn/model.pt
+      - more/learning/gpn
       - runs/train_ppn/stage2/model.pt
       - conf/planner/more.yaml
       - conf/planner/ppn.yaml
@@ -295,8 +306,10 @@ stages:
     do:
       cmd: >-
         python -m pipelines.evaluate planner=ppn cases=${item} trials=${evaluate.trials}
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
         limit=${evaluate.limit} seed=${seed} record=none out=runs/evaluate/${item}/ppn-0
       params:
+        - grasp
         - evaluate.trials
         - evaluate.limit
         - seed
@@ -335,14 +348,18 @@ stages:
       budget: ${ablate.budgets}
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${ablate.suite}
+      grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       planner.prior.model_dir=runs/ablate/data-${item.fraction}/stage2 trials=${ablate.trials}
       limit=${evaluate.limit} seed=${seed} record=none out=runs/ablate/data-${item.fraction}/more-${item.budget}
     params:
+      - grasp
       - ablate.suite
       - ablate.trials
       - evaluate.limit
       - seed
     deps:
+      - runs/train_gpn/model.pt
+      - more/learning/gpn
       - runs/ablate/data-${item.fraction}/stage2
       - conf/planner/more.yaml
       - more/learning/__init__.py
@@ -384,9 +401,11 @@ stages:
       budget: ${ablate.depth_budgets}
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} planner.search.max_depth=${item.depth}
+      grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
       out=runs/ablate/depth-${item.depth}/more-${item.budget}
     params:
+      - grasp
       - ablate.suite
       - ablate.trials
       - evaluate.limit
@@ -402,12 +421,70 @@ stages:
     metrics:
       - runs/ablate/depth-${item.depth}/more-${item.budget}/summary.json:
           cache: false
+  ablate_grasp:
+    # The grasp evaluators as a factor (issue 19): MCTS-N and MORE-N on both suites under other
+    # (execution, planning) evaluators than the main evaluation's (params grasp).
+    matrix:
+      suite: ${evaluate.suites}
+      planner: [mcts, more]
+      grasp: ${ablate.grasps}
+    cmd: >-
+      python -m pipelines.evaluate planner=${item.planner} planner.budget=${ablate.grasp_budget} cases=${item.suite}
+      grasp@grasp.execution=${item.grasp.execution} grasp@grasp.planning=${item.grasp.planning}
+      trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
+      out=runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}
+    params:
+      - ablate.grasps
+      - ablate.grasp_budget
+      - ablate.trials
+      - evaluate.limit
+      - seed
+    deps:
+      - runs/train_gpn/model.pt
+      - more/learning/gpn
+      - runs/train_ppn/stage2/model.pt
+      - more/learning/__init__.py
+      - more/learning/backbone.py
+      - more/learning/checkpoint.py
+      - more/learning/ppn
+      - more/__init__.py
+      - more/infra
+      - more/world
+      - pipelines/__init__.py
+      - more/search
+      - more/viz
+      - more/planning
+      - more/evaluation/__init__.py
+      - more/evaluation/episode.py
+      - pipelines/compose.py
+      - conf/sim
+      - conf/episode
+      - conf/grasp
+      - more/evaluation/trials.py
+      - more/evaluation/metrics.py
+      - pipelines/evaluate.py
+      - conf/evaluate.yaml
+      - conf/cases
+      - conf/ray
+      - conf/planner
+    outs:
+      - runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}/episodes.csv:
+          cache: false
+      - runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}/episodes.jsonl:
+          cache: false
+      - runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}/summary.csv:
+          cache: false
+    metrics:
+      - runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}/summary.json:
+          cache: false
   ablate:
     cmd: >-
       python -m pipelines.ablate evaluate=runs/evaluate/${ablate.suite} ablate=runs/ablate
-      ppn=runs/train_ppn/stage2 out=runs/ablation.csv
+      ppn=runs/train_ppn/stage2 out=runs/ablation.csv grasp.execution=${grasp.execution}
+      grasp.planning=${grasp.planning}
     params:
       - ablate.suite
+      - grasp
     deps:
       - runs/evaluate
       - runs/ablate
@@ -435,12 +512,14 @@ stages:
     do:
       cmd: >-
         python -m pipelines.lifelong round=${key} prev=${item.prev} 'data=${item.data}'
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
         out=runs/lifelong/round-${key} collect.base=${collect_push.arrangements}
         collect.arrangements=${lifelong.arrangements} 'collect.switches=${lifelong.switches}'
         collect.trials=${lifelong.trials} collect.planner.budget=${lifelong.budget} collect.workers=${lifelong.workers}
         train.epochs=${lifelong.epochs} evaluate.planner.budget=${lifelong.eval_budget}
         evaluate.limit=${lifelong.limit} evaluate.trials=${lifelong.eval_trials} seed=${seed}
       params:
+        - grasp
         - lifelong.arrangements
         - lifelong.switches
         - lifelong.trials
@@ -453,6 +532,8 @@ stages:
         - collect_push.arrangements
         - seed
       deps:
+        - runs/train_gpn/model.pt
+        - more/learning/gpn
         - ${item.prev}/model.pt
         - ${item.last_data}
         - more/__init__.py
@@ -564,12 +645,16 @@ stages:
     do:
       cmd: >-
         python -m pipelines.real_eval planner=${item.planner} planner.budget=${item.budget} robot=sim_real
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
         cases=${real_eval.suite} limit=${real_eval.cases} trials=${real_eval.trials} seed=${seed} record=none
         out=runs/real_eval/${key}
       params:
+        - grasp
         - real_eval
         - seed
       deps:
+        - runs/train_gpn/model.pt
+        - more/learning/gpn
         - runs/train_ppn/stage2/model.pt
         - more/__init__.py
         - more/infra
@@ -619,8 +704,10 @@ stages:
       - profile_name
       - evaluate
       - ablate
+      - grasp
     deps:
       - runs/evaluate
+      - runs/ablate
       - runs/ablation.csv
       - runs/real_eval
       - runs/lifelong/rounds.csv
@@ -651,11 +738,16 @@ stages:
   demo:
     foreach: [mcts, more]
     do:
-      cmd: python -m pipelines.demo planner=${item} planner.budget=${demo.budget} seed=${seed} out=runs/demo/${item}
+      cmd: >-
+        python -m pipelines.demo planner=${item} planner.budget=${demo.budget} seed=${seed} out=runs/demo/${item}
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       params:
+        - grasp
         - demo
         - seed
       deps:
+        - runs/train_gpn/model.pt
+        - more/learning/gpn
         - runs/train_ppn/stage2/model.pt
         - more/__init__.py
         - more/infra
@@ -678,9 +770,7 @@ stages:
         - conf/demo.yaml
         - conf/planner
       outs:
-        - runs/demo/${item}/episode-000.rrd
-        - runs/demo/${item}/result.json:
-            cache: false
+        - runs/demo/${item}    # episode-000.rrd, result.json and the case file played
 
 plots:
   - runs/train_gpn/metrics.csv:

@@ -1,8 +1,8 @@
 profile_name: default
 collect_grasp:
-  scenes: 24
+  scenes: 120
 train_gpn:
-  epochs: 12
+  epochs: 30
 gpn_eval:
   scenes: 10
 collect_push:
@@ -12,9 +12,12 @@ collect_push:
   budget: 300
   workers: 2
 train_ppn:
-  model: ppn_fast
-  stage1_epochs: 4
+  model: ppn_state
+  stage1_epochs: 6
   stage2_epochs: 1
+grasp:
+  execution: gpn_checked
+  planning: analytic
 evaluate:
   suites:
   - hard
@@ -34,6 +37,10 @@ ablate:
   - 3
   depth_budgets:
   - 10
+  grasps:
+  - execution: analytic
+    planning: analytic
+  grasp_budget: 50
   trials: 1
 real_eval:
   suite: hard

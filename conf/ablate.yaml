@@ -3,6 +3,9 @@
 evaluate: runs/evaluate/hard   # the main evaluation of the ablation's suite
 ablate: runs/ablate            # data-<fraction>/ and depth-<d>/ runs
 ppn: runs/train_ppn/stage2     # the main PPN (its training record count)
+grasp:                         # the main evaluation's grasp evaluators (params grasp)
+  execution: analytic
+  planning: analytic
 out: runs/ablation.csv
 
 defaults:

@@ -5,6 +5,7 @@ defaults:
 
 scenes: 120           # default profile: ~4 min here (80 gave 94.7 % held-out precision, 120 gave 99 %)
 seed: 0
+workers: 2            # processes playing the scenes (a scene depends on its index and the seed only)
 collect:
   _target_: more.learning.gpn.data.CollectConfig
   objects: 10

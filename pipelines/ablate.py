@@ -19,7 +19,7 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 @hydra.main(config_path=CONF, config_name="ablate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    table = ablation_table(cfg.evaluate, cfg.ablate, cfg.ppn)
+    table = ablation_table(cfg.evaluate, cfg.ablate, cfg.ppn, (str(cfg.grasp.execution), str(cfg.grasp.planning)))
     if table.empty:
         raise SystemExit(f"no evaluation runs under {cfg.evaluate} or {cfg.ablate}")
     out = Path(cfg.out)

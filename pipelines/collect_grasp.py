@@ -25,7 +25,8 @@ def main(cfg: DictConfig) -> None:
 
         model = per_object(GPNGrasp(cfg.model_dir, post_checks="stable"))
     with World(instantiate(cfg.sim)) as world:
-        manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world, model)
+        manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world, model,
+                           workers=int(cfg.workers))
     print(f"{manifest['scenes']} scenes, {manifest['executed']} grasps ({manifest['successes']} successes), "
           f"{manifest['labels']} labels -> {cfg.out}")
 

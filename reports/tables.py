@@ -105,6 +105,12 @@ def must_reach(suite_dir: Path) -> list[tuple[str, bool | None, str]]:
     return out
 
 
+def no_push_endings(roots: Sequence[Path]) -> int:
+    """Episodes under ``roots`` (every ``episodes.csv`` below them) that ended with no push planned."""
+    tables = [pd.read_csv(f) for root in roots if Path(root).is_dir() for f in Path(root).rglob("episodes.csv")]
+    return int(sum((t["reason"] == "no_push").sum() for t in tables if "reason" in t))
+
+
 def real_table(real_dir: Path) -> pd.DataFrame | None:
     """Table III from the robot stage's runs (``runs/real_eval/<planner>-<budget>``), time = planning
     only as in the paper; None when there are none."""

@@ -113,3 +113,12 @@ def test_augmentation_remaps_orientations_consistently(world):
         x, new = augment(stack, idx, k, flip)
         moved = Observation(obs.color, x[1].numpy().copy(), x[0].numpy().astype(np.int32).copy())
         assert AnalyticGrasp().evaluate(moved).angle_index % 8 == new[0, 0] % 8, (k, flip)
+
+
+def test_two_workers_collect_the_same_shards_as_one(tmp_path, world):
+    config = CollectConfig(objects=4, trials=6)
+    collect(tmp_path / "one", 3, seed=7, config=config, world=world, progress=False)
+    collect(tmp_path / "two", 3, seed=7, config=config, world=world, progress=False, workers=2)
+    for i in range(3):
+        a, b = read_shard(shard_path(tmp_path / "one", i)), read_shard(shard_path(tmp_path / "two", i))
+        assert all(np.array_equal(a[k], b[k]) for k in a), f"scene {i}"

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
-from more.evaluation.results import ablation_table, find_runs, paired_difference, pick
+from more.evaluation.results import ablation_table, best_grasp, find_runs, grasp_table, paired_difference, pick
 from reports import paper
 from reports.build import build
 from reports.tables import lifelong_markdown, lifelong_table, markdown, must_reach, results_table, table_runs
@@ -106,6 +106,21 @@ def test_ablation_table_joins_main_runs_fractions_and_depths(hard, tmp_path):
     deep = t[t["depth"] == 3].iloc[0]
     assert deep["train_records"] == 80 and deep["actions_per_case"] == 2.0
     assert math.isnan(t[t["method"] == "MCTS"].iloc[0]["data_fraction"])
+
+
+def test_the_grasp_evaluators_join_the_ablation_as_a_factor(hard, tmp_path):
+    ablate = tmp_path / "ablate"
+    _write(ablate / "grasp-analytic-analytic" / "hard", "mcts", 50, [("A", 1, 5, 1, 9.0), ("B", 1, 3, 1, 6.0)])
+    _write(ablate / "grasp-analytic-analytic" / "hard", "more", 50, [("A", 1, 4, 1, 4.0), ("B", 1, 2, 1, 2.0)])
+    t = ablation_table(hard, ablate, tmp_path / "none", grasp=("gpn_checked", "analytic"))
+    combos = t.groupby(["execution_grasp", "planning_grasp"]).size().to_dict()
+    assert combos == {("analytic", "analytic"): 2, ("gpn_checked", "analytic"): 4}  # main: MCTS and MORE at 10, 50
+    mcts = t[(t["method"] == "MCTS") & (t["execution_grasp"] == "analytic")].iloc[0]
+    assert mcts["actions_per_case"] == 4.0 and mcts["depth"] == 4 and mcts["time_s"] == 7.5
+    table = grasp_table(hard.parent, ablate, ("gpn_checked", "analytic"), 50)
+    assert set(table["suite"]) == {"hard"} and len(table) == 4
+    # main (gpn/analytic): MCTS-50 3.00 and MORE-50 3.50 actions; ablation (analytic/analytic): 4.00 and 3.00
+    assert best_grasp(table) == ("gpn_checked", "analytic")
 
 
 def test_report_folder_from_hand_made_runs(hard, tmp_path):

@@ -3,9 +3,9 @@
 # (`make demo`), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
 profile_name: default
 collect_grasp:
-  scenes: 24            # random scenes of 10 blocks, 40 grasps each (the entry point's default: 120)
+  scenes: 120           # random scenes of 10 blocks, 40 grasps each, on 2 workers
 train_gpn:
-  epochs: 12
+  epochs: 30
 gpn_eval:
   scenes: 10            # held-out scenes of the grasp-evaluator comparison (seed 1000)
 collect_push:
@@ -16,8 +16,11 @@ collect_push:
   workers: 2
 train_ppn:
   model: ppn_state
-  stage1_epochs: 4      # paper: 50
+  stage1_epochs: 6      # paper: 50
   stage2_epochs: 1      # paper: 20
+grasp:                  # the grasp evaluators of every evaluation stage (conf/grasp/<name>.yaml)
+  execution: gpn_checked   # execute a grasp when the trained GPN (post-checked) scores it above 0.8
+  planning: analytic       # a search's terminal states: score above 1.0 (the choice is measured, README)
 evaluate:
   suites: [hard, simple]   # conf/cases/<suite>.yaml
   budgets: [10, 50]        # MCTS-N and MORE-N (full, paper: 10, 20, 50); the PPN searches nothing
@@ -29,6 +32,9 @@ ablate:
   budgets: [10]         # the main evaluation has MORE (all data) and MCTS at every budget
   depths: [3]           # MORE with this many pushes per branch besides the default 2
   depth_budgets: [10]   # ... at these budgets
+  grasps:               # (execution, planning) grasp evaluators besides the main evaluation's (grasp);
+    - {execution: analytic, planning: analytic}   # full and paper add the GPN planning too
+  grasp_budget: 50      # MCTS-N and MORE-N of the grasp ablation
   trials: 1
 real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PPN
   suite: hard

@@ -23,6 +23,9 @@ evaluate:
   budgets: [10, 20, 50]
   trials: 5
 ablate:
+  grasps:
+    - {execution: analytic, planning: analytic}
+    - {execution: gpn_checked, planning: gpn_checked}
   fractions: [0.25, 0.5]
   budgets: [10, 20, 50]
   trials: 5

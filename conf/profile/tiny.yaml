@@ -17,6 +17,9 @@ collect_push:
 train_ppn:
   stage1_epochs: 1
   stage2_epochs: 1
+grasp:                  # a 3-scene GPN scores nothing above 0.8: the analytic evaluator grasps
+  execution: analytic
+  planning: analytic
 evaluate:
   budgets: [3, 6]
   limit: 2
@@ -24,6 +27,9 @@ ablate:
   fractions: [0.5]
   budgets: [3]
   depth_budgets: [3]
+  grasps:
+    - {execution: gpn_checked, planning: analytic}
+  grasp_budget: 3
 real_eval:
   cases: 1
 lifelong:

@@ -5,5 +5,6 @@ defaults:
   - _self_
 epochs: 2
 batch_size: 28
+node_batch: 11        # ~28 child records of the per-state network's tree nodes
 lr: 1.0e-5
 init: runs/train_ppn/stage1/model.pt

@@ -22,14 +22,24 @@ from more.world.cases import Case
 from more.world.grasp import GraspEvaluator
 from more.world.world import World
 
+DISAGREEMENTS = ("push", "grasp")
+
 
 @dataclass(frozen=True)
 class EpisodeConfig:
     """Attributes: max_actions: the action cap (pushes and grasps); grasp_threshold: execute a grasp
-    above this score (0.8, docs/DESIGN.md §6)."""
+    above this score (0.8, docs/DESIGN.md §6); disagreement: when the execution evaluator will not
+    grasp but the planning evaluator calls the state graspable (above its terminal threshold):
+    ``push`` searches for a push anyway (the root of a search is never terminal), ``grasp`` executes
+    the planning evaluator's grasp."""
 
     max_actions: int = 15
     grasp_threshold: float = 0.8
+    disagreement: str = "push"
+
+    def __post_init__(self) -> None:
+        if self.disagreement not in DISAGREEMENTS:
+            raise ValueError(f"episode.disagreement must be one of {DISAGREEMENTS}, got {self.disagreement!r}")
 
 
 @dataclass(frozen=True)
@@ -75,8 +85,9 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
                 on_search: Callable[[int, SearchResult], None] | None = None) -> Episode:
     """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts).
     ``grasp`` decides execution grasps (> ``grasp_threshold``); ``planning_grasp`` (default: the same)
-    scores the planning world's states (terminal above 1.0); ``on_search(step, result)`` sees every
-    search (data collection dumps its tree)."""
+    scores the planning world's states (terminal above 1.0); when the two disagree, ``config.
+    disagreement`` says what happens; ``on_search(step, result)`` sees every search (data collection
+    dumps its tree). A failed grasp is an action and the trial goes on, unless it lost the target."""
     config = config or EpisodeConfig()
     rec = recorder or NullRecorder()
     rng = np.random.default_rng(seed)
@@ -94,6 +105,9 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
         best = grasp.evaluate(obs)
         rec.log_observation(obs, step)
         rec.log_scalars(step, q=best.score)
+        if best.score <= config.grasp_threshold and config.disagreement == "grasp" and model.grasp is not grasp:
+            planned = model.grasp.evaluate(obs)
+            best = planned if planned.score > model.terminal_threshold else best
         if best.score > config.grasp_threshold:
             attempts += 1
             trace.append(f"g {best.row} {best.col} {best.angle_index}")

@@ -2,7 +2,8 @@
 
 Layout (written by ``pipelines.evaluate`` through dvc.yaml): ``<root>/<suite>/<planner>-<budget>/``
 holding ``episodes.csv`` and ``summary.csv`` (docs/DESIGN.md §4); the ablation's runs live under
-``runs/ablate/data-<fraction>/more-<budget>/`` and ``runs/ablate/depth-<d>/more-<budget>/``.
+``runs/ablate/data-<fraction>/more-<budget>/``, ``runs/ablate/depth-<d>/more-<budget>/`` and
+``runs/ablate/grasp-<execution>-<planning>/<suite>/<planner>-<budget>/`` (the grasp evaluators).
 Tables are always recomputed from ``episodes.csv`` with ``more.evaluation.metrics``, never copied.
 """
 
@@ -72,35 +73,80 @@ def paired_difference(a: RunDir, b: RunDir) -> tuple[float, float, int]:
     return float(d.mean()), se, len(d)
 
 
-def ablation_table(evaluate_dir: str | Path, ablate_dir: str | Path, train_dir: str | Path) -> pd.DataFrame:
-    """One row per (method, training data, depth, budget) of the ablation: MCTS and MORE of the main
-    evaluation (``evaluate_dir``, one suite) next to MORE with PPNs trained on data fractions and
-    MORE at other depths (``ablate_dir``). ``train_records`` counts the PPN's training records."""
+def ablation_table(evaluate_dir: str | Path, ablate_dir: str | Path, train_dir: str | Path,
+                   grasp: tuple[str, str] = ("analytic", "analytic")) -> pd.DataFrame:
+    """One row per (method, training data, depth, grasp evaluators, budget) of the ablation: MCTS and
+    MORE of the main evaluation (``evaluate_dir``, one suite, run with the ``grasp`` (execution,
+    planning) evaluators) next to MORE with PPNs trained on data fractions, MORE at other depths and
+    both planners under other grasp evaluators (``ablate_dir``). ``train_records`` counts the PPN's
+    training records."""
     main = find_runs(evaluate_dir)
     full = _train_records(Path(train_dir))
     rows = []
     for run in main:
         if run.planner == "mcts":
-            rows.append(_row(run, "MCTS", math.nan, math.nan, 4))
+            rows.append(_row(run, "MCTS", math.nan, math.nan, 4, grasp))
         elif run.planner == "more":
-            rows.append(_row(run, "MORE", 1.0, full, 2))
+            rows.append(_row(run, "MORE", 1.0, full, 2, grasp))
     root = Path(ablate_dir)
     for sub in sorted(root.glob("data-*")) if root.is_dir() else []:
         fraction = float(sub.name.removeprefix("data-"))
         records = _train_records(sub / "stage2")
-        rows += [_row(r, "MORE", fraction, records, 2) for r in find_runs(sub) if r.planner == "more"]
+        rows += [_row(r, "MORE", fraction, records, 2, grasp) for r in find_runs(sub) if r.planner == "more"]
     for sub in sorted(root.glob("depth-*")) if root.is_dir() else []:
         depth = int(sub.name.removeprefix("depth-"))
-        rows += [_row(r, "MORE", 1.0, full, depth) for r in find_runs(sub) if r.planner == "more"]
-    cols = ["method", "data_fraction", "train_records", "depth", "budget", "actions_per_case", "time_s",
-            "completion", "grasp_success", "cases", "trials", "cases_unsolved"]
+        rows += [_row(r, "MORE", 1.0, full, depth, grasp) for r in find_runs(sub) if r.planner == "more"]
+    for sub in sorted(root.glob("grasp-*")) if root.is_dir() else []:
+        combo = tuple(sub.name.removeprefix("grasp-").split("-", 1))
+        for r in find_runs(sub / Path(evaluate_dir).name):
+            mcts = r.planner == "mcts"
+            rows.append(_row(r, "MCTS" if mcts else "MORE", math.nan if mcts else 1.0, math.nan if mcts else full,
+                             4 if mcts else 2, combo))
+    cols = ["method", "data_fraction", "train_records", "depth", "execution_grasp", "planning_grasp", "budget",
+            "actions_per_case", "time_s", "completion", "grasp_success", "cases", "trials", "cases_unsolved"]
     table = pd.DataFrame(rows, columns=cols)
-    return table.sort_values(["method", "depth", "data_fraction", "budget"], na_position="first").reset_index(drop=True)
+    return table.sort_values(["method", "depth", "data_fraction", "execution_grasp", "planning_grasp", "budget"],
+                             na_position="first").reset_index(drop=True)
 
 
-def _row(run: RunDir, method: str, fraction: float, records: float, depth: int) -> dict:
+def grasp_table(evaluate_root: str | Path, ablate_dir: str | Path, grasp: tuple[str, str], budget: int) -> pd.DataFrame:
+    """The grasp evaluators as a factor over every suite: per (suite, planner, execution, planning),
+    MCTS-``budget`` and MORE-``budget`` of the main evaluation (under ``grasp``) and of the grasp
+    ablation, with their actions, time, completion and grasp success."""
+    rows = []
+    for suite in sorted(p for p in Path(evaluate_root).iterdir() if p.is_dir()) if Path(evaluate_root).is_dir() else []:
+        runs = [(grasp, r) for r in find_runs(suite)]
+        for sub in sorted(Path(ablate_dir).glob("grasp-*")):
+            runs += [(tuple(sub.name.removeprefix("grasp-").split("-", 1)), r) for r in find_runs(sub / suite.name)]
+        for (execution, planning), r in runs:
+            if r.planner in ("mcts", "more") and r.budget == budget:
+                s = r.summary()
+                rows.append(dict(suite=suite.name, planner=r.label, execution_grasp=execution, planning_grasp=planning,
+                                 actions_per_case=s["actions_per_case"], time_s=s["time_s"], completion=s["completion"],
+                                 grasp_success=s["grasp_success"], cases=int(s["cases"]), trials=int(s["trials"])))
+    cols = ["suite", "planner", "execution_grasp", "planning_grasp", "actions_per_case", "time_s", "completion",
+            "grasp_success", "cases", "trials"]
+    return pd.DataFrame(rows, columns=cols).sort_values(["suite", "planner", "execution_grasp", "planning_grasp"],
+                                                        ignore_index=True)
+
+
+def best_grasp(table: pd.DataFrame, completion: float = 0.95) -> tuple[str, str] | None:
+    """The (execution, planning) evaluators with the fewest actions per case summed over every suite
+    and planner of ``grasp_table``, among those completing at least ``completion`` everywhere."""
+    if table.empty:
+        return None
+    combos = table.groupby(["execution_grasp", "planning_grasp"])
+    ok = combos.filter(lambda g: (g["completion"] >= completion).all() and len(g) == combos.size().max())
+    if ok.empty:
+        return None
+    totals = ok.groupby(["execution_grasp", "planning_grasp"])["actions_per_case"].sum()
+    return tuple(totals.idxmin())
+
+
+def _row(run: RunDir, method: str, fraction: float, records: float, depth: int, grasp: tuple[str, str]) -> dict:
     s = run.summary()
-    return dict(method=method, data_fraction=fraction, train_records=records, depth=depth, budget=run.budget,
+    return dict(method=method, data_fraction=fraction, train_records=records, depth=depth, execution_grasp=grasp[0],
+                planning_grasp=grasp[1], budget=run.budget,
                 actions_per_case=s["actions_per_case"], time_s=s["time_s"], completion=s["completion"],
                 grasp_success=s["grasp_success"], cases=int(s["cases"]), trials=int(s["trials"]),
                 cases_unsolved=int(s["cases_unsolved"]))

@@ -9,6 +9,7 @@ model, transitions simulated by worker processes, is ``more.planning.pooled.Pool
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -68,9 +69,11 @@ class PlanningModel:
     simulated: int = 0
 
     def root(self, snapshot: Snapshot) -> Step:
-        """The search root for the execution world's ``snapshot``."""
+        """The search root for the execution world's ``snapshot``. Never terminal: a search is only
+        asked for where the episode chose not to grasp, so it must find a push even when this
+        evaluator would call the state graspable (an execution evaluator that disagrees)."""
         self.world.restore(snapshot)
-        return self._step(snapshot, self.world.observe())
+        return dataclasses.replace(self._step(snapshot, self.world.observe()), graspable=False)
 
     def actions(self, state: SimState) -> list[Push]:
         if state.candidates is not None:

@@ -28,12 +28,14 @@ import numpy as np
 from tqdm import tqdm
 
 from more.infra.atomic import atomic_write, write_json
+from more.infra.fanout import Fanout
 from more.infra.stamp import digest
 from more.learning.datasets import DatasetError, check_manifest
 from more.world.analytic_grasp import AnalyticGrasp, AnalyticGraspConfig
 from more.world.blocks import GENERATED_SHAPES, PALETTE
 from more.world.cases import Case, CaseObject
-from more.world.grasp import N_ORIENTATIONS, GraspEstimate
+from more.world.config import SimConfig
+from more.world.grasp import N_ORIENTATIONS, GraspEstimate, GraspEvaluator
 from more.world.observation import Observation
 from more.world.workspace import WORKSPACE
 from more.world.world import World
@@ -109,16 +111,22 @@ def collision_orientations(obs: Observation, row: int, col: int, depth: float, c
     return hit
 
 
-def per_object(evaluator) -> Callable[[Observation], list[GraspEstimate]]:
-    """Exploration by a grasp evaluator (e.g. the current GPN): its best grasp for each object as
-    the target, best first."""
+@dataclass(frozen=True)
+class PerObject:
+    """Exploration by a grasp evaluator (e.g. the current GPN): called on an observation, its best
+    grasp for each object as the target, best first (picklable, for collection workers)."""
 
-    def propose(obs: Observation) -> list[GraspEstimate]:
+    evaluator: GraspEvaluator
+
+    def __call__(self, obs: Observation) -> list[GraspEstimate]:
         labels = [int(v) for v in np.unique(obs.seg) if v > 0]
-        found = [evaluator.evaluate(Observation(obs.color, obs.height, obs.seg, target_label=k)) for k in labels]
+        found = [self.evaluator.evaluate(Observation(obs.color, obs.height, obs.seg, target_label=k)) for k in labels]
         return sorted(found, key=lambda e: -e.score)
 
-    return propose
+
+def per_object(evaluator: GraspEvaluator) -> PerObject:
+    """``PerObject(evaluator)``."""
+    return PerObject(evaluator)
 
 
 def _proposals(obs: Observation, rng: np.random.Generator, config: CollectConfig, analytic: AnalyticGrasp,
@@ -204,25 +212,63 @@ def read_shard(path: Path) -> dict[str, np.ndarray]:
     return data
 
 
+@dataclass(frozen=True)
+class _Job:
+    """What a collection worker needs (picklable): the seed, the settings, the exploring model."""
+
+    seed: int
+    config: CollectConfig
+    sim: SimConfig | None
+    model: Callable[[Observation], list[GraspEstimate]] | None
+
+
+def _setup(job: _Job) -> tuple[_Job, World]:
+    return job, World(job.sim) if job.sim is not None else World()
+
+
+def _teardown(state: tuple[_Job, World]) -> None:
+    state[1].close()
+
+
+def _play(state: tuple[_Job, World], index: int) -> dict[str, np.ndarray]:
+    job, world = state
+    return collect_scene(world, index, job.seed, job.config, job.model)
+
+
 def collect(folder: str | Path, scenes: int, seed: int = 0, config: CollectConfig | None = None,
             world: World | None = None, model: Callable[[Observation], list[GraspEstimate]] | None = None,
-            progress: bool = True) -> dict:
+            progress: bool = True, workers: int = 1) -> dict:
     """Collect ``scenes`` shards into ``folder`` (resumable: complete shards are kept) and write
     ``manifest.json`` (counts and the config digest). A folder collected with another config is an
-    error rather than a silent mix."""
+    error rather than a silent mix. With ``workers`` > 1 the scenes are played by that many processes
+    (``more.infra.fanout``; a scene depends on its index and the seed only, so the shards are the same)
+    and ``world`` only gives them its settings; ``model`` must then pickle (``PerObject`` does)."""
     config = config or CollectConfig()
     out = Path(folder)
     out.mkdir(parents=True, exist_ok=True)
     check_manifest(out, config.digest(), seed)
-    own = world is None
-    world = world or World()
+    todo = [i for i in range(scenes) if not shard_path(out, i).is_file()]
+    bar = tqdm(total=len(todo), desc="grasp scenes", unit="scene", disable=not progress, dynamic_ncols=True)
     try:
-        todo = [i for i in range(scenes) if not shard_path(out, i).is_file()]
-        for i in tqdm(todo, desc="grasp scenes", unit="scene", disable=not progress, dynamic_ncols=True):
-            write_shard(shard_path(out, i), collect_scene(world, i, seed, config, model))
+        if workers > 1:
+            job = _Job(seed, config, world.config if world is not None else None, model)
+            fan = Fanout("local", workers)
+            with fan.map(_play, todo, _setup, (job,), _teardown, name=lambda i: f"scene {i}") as done:
+                for index, shard in done:
+                    write_shard(shard_path(out, index), shard)
+                    bar.update()
+        else:
+            own = world is None
+            world = world or World()
+            try:
+                for i in todo:
+                    write_shard(shard_path(out, i), collect_scene(world, i, seed, config, model))
+                    bar.update()
+            finally:
+                if own:
+                    world.close()
     finally:
-        if own:
-            world.close()
+        bar.close()
     counts = {"scenes": 0, "executed": 0, "successes": 0, "labels": 0}
     for i in range(scenes):
         d = read_shard(shard_path(out, i))
