@@ -2,22 +2,32 @@
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-# CPU wheel of torch: installed *before* the package, so that resolving the project's `torch==2.13.0`
-# finds it satisfied instead of pulling a multi-GB CUDA build (see README, "GPU").
-TORCH  ?= torch==2.13.0
+# torch goes in first, from TORCH_INDEX when it is set: resolving the project afterwards finds it
+# satisfied instead of pulling a multi-GB CUDA build. CPU: TORCH_INDEX=https://download.pytorch.org/whl/cpu
+# (not needed where pip's configured index already serves the CPU wheel); CUDA 12.8:
+# TORCH_INDEX=https://download.pytorch.org/whl/cu128. See README, "GPU".
+TORCH_VERSION ?= 2.13.0
+TORCH_INDEX   ?=
+# The extras the tests exercise (Ray executor, Hydra's SLURM and joblib launchers); [robot] is for
+# a machine with the UR5e and the RealSense.
+EXTRAS ?= dev,ray,slurm,joblib
+# The web viewer's ports (make view-web): bound to 127.0.0.1, reach them through an SSH tunnel.
+WEB_PORT  ?= 9090
+GRPC_PORT ?= 9876
 
 export DVC_NO_ANALYTICS := 1
 # dvc.yaml stages call `python`: make it the project's interpreter
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo full test test-all bench lint clean
+.PHONY: setup demo full test test-all bench lint view view-web screenshot readme constraints clean
 
-$(STAMP): pyproject.toml
-	test -x $(PY) || python3 -m venv $(VENV)
+$(STAMP): pyproject.toml constraints.txt
+	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
+	$(PY) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 is needed (pybullet 3.2.7 has no wheels for {sys.version.split()[0]}): make clean, then run with python3.11 on PATH"'
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "$(TORCH)"
-	$(PY) -m pip install --quiet -e ".[dev]"
+	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
+	$(PY) -m pip install --quiet -c constraints.txt -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 setup: $(STAMP)
@@ -27,7 +37,7 @@ demo: setup
 
 # The full profile (5 trials per case everywhere) as a DVC run of the committed HEAD in a worktree of
 # its own, sharing this project's DVC cache (the stages it has in common with the default profile
-# are restored, not rerun); its report replaces reports/full. The workspace here is left as it is.
+# are restored, not rerun); its report lands in reports/full. The workspace here is left as it is.
 FULL := runs/full-profile
 full: setup
 	rm -rf $(FULL) && git worktree prune
@@ -46,7 +56,30 @@ bench: setup
 	$(PY) -m more.bench
 
 lint: setup
-	$(VENV)/bin/ruff check more pipelines tests reports
+	$(VENV)/bin/ruff check .
+
+# Recordings: `make view RRD=runs/demo/more/episode-000.rrd` (desktop viewer) or `make view-web RRD=...`
+# (web viewer on 127.0.0.1; on a remote box: ssh -N -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 <host>).
+# `make view RRD=` starts an empty viewer that shows `record=live` runs as they search.
+RRD ?= runs/demo/more/episode-000.rrd
+view: setup
+	$(PY) -m more.viz.view $(RRD)
+
+view-web: setup
+	$(PY) -m more.viz.view --web --web-port $(WEB_PORT) --grpc-port $(GRPC_PORT) $(RRD)
+
+# The README's screenshot of a MORE search (headless chromium + playwright): docs/screenshot.png
+screenshot: setup
+	$(PY) -m reports.screenshot $(RRD) docs/screenshot.png
+
+# The README's result tables from the report `dvc repro` wrote (reports/readme.py)
+readme: setup
+	$(PY) -m reports.readme
+
+# Record the tested set after changing pyproject.toml's ranges (and running the tests)
+constraints: setup
+	{ sed -n '1,4p' constraints.txt; $(PY) -m pip freeze --exclude-editable \
+		| sed -E 's/^(torch==[0-9.]+)\+[a-z0-9]+$$/\1/'; } > constraints.txt.new && mv constraints.txt.new constraints.txt
 
 clean:
 	rm -rf $(VENV) runs .pytest_cache

@@ -28,8 +28,9 @@ stages:
     outs:
       - runs/grasp_data
   train_gpn:
-    cmd: python -m pipelines.train_gpn data=runs/grasp_data out=runs/train_gpn train.epochs=${train_gpn.epochs}
+    cmd: python -m pipelines.train_gpn data=runs/grasp_data out=runs/train_gpn train.epochs=${train_gpn.epochs} device=${device}
     params:
+      - device
       - train_gpn
     deps:
       - runs/grasp_data
@@ -59,8 +60,9 @@ stages:
       - runs/train_gpn/metrics.csv:
           cache: false
   gpn_eval:
-    cmd: python -m pipelines.gpn_eval gpn.model_dir=runs/train_gpn out=runs/gpn_eval scenes=${gpn_eval.scenes}
+    cmd: python -m pipelines.gpn_eval gpn.model_dir=runs/train_gpn out=runs/gpn_eval scenes=${gpn_eval.scenes} device=${device}
     params:
+      - device
       - gpn_eval
     deps:
       - runs/train_gpn/model.pt
@@ -93,7 +95,11 @@ stages:
       python -m pipelines.collect_push out=runs/push_data cases.n_cases=${collect_push.arrangements}
       'switches=${collect_push.switches}' trials=${collect_push.trials} planner.budget=${collect_push.budget}
       workers=${collect_push.workers} seed=${seed}
+      device=${device} executor=${executor} ray.address=${ray_address}
     params:
+      - ray_address
+      - executor
+      - device
       - collect_push
       - seed
     deps:
@@ -129,8 +135,9 @@ stages:
   train_ppn_stage1:
     cmd: >-
       python -m pipelines.train_ppn data=runs/push_data out=runs/train_ppn/stage1 model=${train_ppn.model}
-      train.epochs=${train_ppn.stage1_epochs}
+      train.epochs=${train_ppn.stage1_epochs} device=${device}
     params:
+      - device
       - train_ppn
     deps: &train_ppn_deps
       - runs/push_data
@@ -164,8 +171,9 @@ stages:
   train_ppn_stage2:
     cmd: >-
       python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/train_ppn/stage2
-      model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.init=runs/train_ppn/stage1/model.pt
+      model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.init=runs/train_ppn/stage1/model.pt device=${device}
     params:
+      - device
       - train_ppn
     deps:
       - runs/train_ppn/stage1/model.pt
@@ -207,7 +215,12 @@ stages:
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
       out=runs/evaluate/${item.suite}/mcts-${item.budget}
+      device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
     params:
+      - evaluate.workers
+      - ray_address
+      - executor
+      - device
       - grasp
       - evaluate.trials
       - evaluate.limit
@@ -257,7 +270,12 @@ stages:
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
       out=runs/evaluate/${item.suite}/more-${item.budget}
+      device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
     params:
+      - evaluate.workers
+      - ray_address
+      - executor
+      - device
       - grasp
       - evaluate.trials
       - evaluate.limit
@@ -308,7 +326,12 @@ stages:
         python -m pipelines.evaluate planner=ppn cases=${item} trials=${evaluate.trials}
         grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
         limit=${evaluate.limit} seed=${seed} record=none out=runs/evaluate/${item}/ppn-0
+        device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
       params:
+        - evaluate.workers
+        - ray_address
+        - executor
+        - device
         - grasp
         - evaluate.trials
         - evaluate.limit
@@ -331,12 +354,13 @@ stages:
       cmd:
         - >-
           python -m pipelines.train_ppn data=runs/push_data out=runs/ablate/data-${item}/stage1
-          model=${train_ppn.model} train.epochs=${train_ppn.stage1_epochs} train.data_ratio=${item}
+          model=${train_ppn.model} train.epochs=${train_ppn.stage1_epochs} train.data_ratio=${item} device=${device}
         - >-
           python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/ablate/data-${item}/stage2
           model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.data_ratio=${item}
-          train.init=runs/ablate/data-${item}/stage1/model.pt
+          train.init=runs/ablate/data-${item}/stage1/model.pt device=${device}
       params:
+        - device
         - train_ppn
       deps: *train_ppn_deps
       outs:
@@ -350,8 +374,9 @@ stages:
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${ablate.suite}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       planner.prior.model_dir=runs/ablate/data-${item.fraction}/stage2 trials=${ablate.trials}
-      limit=${evaluate.limit} seed=${seed} record=none out=runs/ablate/data-${item.fraction}/more-${item.budget}
+      limit=${evaluate.limit} seed=${seed} record=none out=runs/ablate/data-${item.fraction}/more-${item.budget} device=${device}
     params:
+      - device
       - grasp
       - ablate.suite
       - ablate.trials
@@ -403,8 +428,9 @@ stages:
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} planner.search.max_depth=${item.depth}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
-      out=runs/ablate/depth-${item.depth}/more-${item.budget}
+      out=runs/ablate/depth-${item.depth}/more-${item.budget} device=${device}
     params:
+      - device
       - grasp
       - ablate.suite
       - ablate.trials
@@ -432,8 +458,9 @@ stages:
       python -m pipelines.evaluate planner=${item.planner} planner.budget=${ablate.grasp_budget} cases=${item.suite}
       grasp@grasp.execution=${item.grasp.execution} grasp@grasp.planning=${item.grasp.planning}
       trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
-      out=runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget}
+      out=runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget} device=${device}
     params:
+      - device
       - ablate.grasps
       - ablate.grasp_budget
       - ablate.trials
@@ -517,8 +544,12 @@ stages:
         collect.arrangements=${lifelong.arrangements} 'collect.switches=${lifelong.switches}'
         collect.trials=${lifelong.trials} collect.planner.budget=${lifelong.budget} collect.workers=${lifelong.workers}
         train.epochs=${lifelong.epochs} evaluate.planner.budget=${lifelong.eval_budget}
-        evaluate.limit=${lifelong.limit} evaluate.trials=${lifelong.eval_trials} seed=${seed}
+        evaluate.limit=${lifelong.limit} evaluate.trials=${lifelong.eval_trials} seed=${seed} device=${device}
+        collect.executor=${executor} ray.address=${ray_address}
       params:
+        - device
+        - executor
+        - ray_address
         - grasp
         - lifelong.arrangements
         - lifelong.switches
@@ -560,6 +591,7 @@ stages:
         - more/evaluation/lifelong.py
         - pipelines/lifelong.py
         - conf/lifelong.yaml
+        - conf/ray
         - conf/planner/more.yaml
         - conf/train/ppn_stage2.yaml
         - conf/cases
@@ -628,6 +660,7 @@ stages:
       - pipelines/lifelong.py
       - pipelines/lifelong_rounds.py
       - conf/lifelong.yaml
+      - conf/ray
       - conf/planner/more.yaml
       - conf/train/ppn_stage2.yaml
       - conf/cases
@@ -647,8 +680,9 @@ stages:
         python -m pipelines.real_eval planner=${item.planner} planner.budget=${item.budget} robot=sim_real
         grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
         cases=${real_eval.suite} limit=${real_eval.cases} trials=${real_eval.trials} seed=${seed} record=none
-        out=runs/real_eval/${key}
+        out=runs/real_eval/${key} device=${device}
       params:
+        - device
         - grasp
         - real_eval
         - seed
@@ -740,8 +774,9 @@ stages:
     do:
       cmd: >-
         python -m pipelines.demo planner=${item} planner.budget=${demo.budget} seed=${seed} out=runs/demo/${item}
-        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning} device=${device}
       params:
+        - device
         - grasp
         - demo
         - seed

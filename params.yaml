@@ -27,6 +27,7 @@ evaluate:
   - 50
   trials: 1
   limit: 0
+  workers: 1
 ablate:
   suite: hard
   fractions:
@@ -65,3 +66,6 @@ lifelong:
       last_data: runs/push_data
   last: 1
 seed: 0
+device: auto
+executor: local
+ray_address: local

@@ -7,6 +7,7 @@ grasp:                         # the main evaluation's grasp evaluators (params 
   execution: analytic
   planning: analytic
 out: runs/ablation.csv
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 
 defaults:
   - override hydra/job_logging: stdout   # run.dir is the project root: no ablate.log there

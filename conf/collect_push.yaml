@@ -24,6 +24,7 @@ executor: local       # local (spawned processes; workers=1: this process) | ray
 # executor, workers and ray say where shards run, not how: they stay out of the dataset's settings,
 # so a folder collected locally can be extended on Ray (and the other way round).
 out: runs/push_data
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 stats: ${out}.stats.json   # this run's shards, transitions, seconds and transitions/min (DVC metrics)
 
 hydra:

@@ -11,8 +11,10 @@ planner:
   budget: 10
 seed: 0
 case: null          # a case file; null = the first generated adversarial case of `seed`
-record: true
+record: true        # true: write out/episode-000.rrd | live: also stream it to a running viewer (`make view`)
+viewer: null        # record=live's viewer (null: rerun+http://127.0.0.1:9876/proxy)
 out: runs/demo
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 
 hydra:
   run:

@@ -12,8 +12,10 @@ defaults:
 trials: 5
 limit: 0              # evaluate only the suite's first N cases (0: all)
 seed: 0
-record: first         # rerun recordings: first (trial of each case) | all | none (false = none)
+record: first         # rerun recordings: first (trial of each case) | all | none (false = none) | live
+viewer: null          # record=live streams to this viewer (null: rerun+http://127.0.0.1:9876/proxy, `make view`)
 out: runs/evaluate/${cases.suite}/${planner.name}-${planner.budget}   # one folder per suite, planner and budget
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 # Fan-out of the (case, trial) items (more.infra.fanout). Keep workers: 1 for every reported figure: time
 # per case is only measured right one trial at a time with nothing else on the machine. More workers

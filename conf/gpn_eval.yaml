@@ -13,6 +13,7 @@ scenes: 60
 seed: 1000                      # scene seed (the grasp data uses 0)
 targets: 3                      # objects per scene made the target in turn
 out: runs/gpn_eval
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 
 hydra:
   run:

@@ -14,12 +14,14 @@ defaults:
   - train@train: ppn_stage2
   - planner@evaluate.planner: more
   - cases@evaluate.cases: hard
+  - ray: local          # used with collect.executor=ray: ray=cluster (address auto) or ray.address=ray://<head>:10001
   - _self_
 
 round: 1                      # this round's index (>= 1; round 0 is collect_push + train_ppn)
 prev: runs/train_ppn/stage2   # the previous round's PPN: a train_ppn output folder (model.json + model.pt)
 data: [runs/push_data]        # the datasets of every earlier round (round 0: runs/push_data)
 out: ${root}/round-${round}
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 root: runs/lifelong
 rounds: 0                     # > 0: run rounds 1..rounds in sequence under ${root} from prev and data (round 0's)
 seed: 0
@@ -30,6 +32,7 @@ collect:
   switches: [0, 1, 2]         # object k made the target, as collect_push (which uses 0..4)
   trials: 1
   workers: 2
+  executor: local             # local (spawned processes) | ray (one Ray actor per worker)
   planner:                    # MORE (conf/planner/more.yaml) with the previous PPN as prior
     budget: 50                # N_max per decision while collecting
     search:

@@ -10,3 +10,7 @@ defaults:
   - _self_
 
 seed: 0
+# Where the work runs; none of these changes what is computed (up to the GPU's float rounding):
+device: auto          # auto (CUDA when present) | cpu | cuda: both trainings and every network query
+executor: local       # collect_push and evaluate fan-out: local (processes) | ray (one Ray actor per worker)
+ray_address: local    # with executor=ray: local (an instance for the run) | auto (this node's cluster) | ray://<head>:10001

@@ -32,6 +32,7 @@ perception:
   block_cost: 40.0
   edge_weight: 1.0
 out: runs/real_eval/${cases.suite}/${planner.name}-${planner.budget}
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 
 hydra:

@@ -6,6 +6,7 @@ defaults:
 
 data: runs/grasp_data
 out: runs/train_gpn
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 
 hydra:
   run:

@@ -8,6 +8,7 @@ defaults:
 
 data: runs/push_data   # a dataset folder, or a list of folders trained on as one union
 out: runs/train_ppn/stage1
+device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 
 hydra:
   run:

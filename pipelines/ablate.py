@@ -6,6 +6,7 @@ x budget (``more.evaluation.results.ablation_table``); DVC plots it.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -15,6 +16,7 @@ from more.evaluation.results import ablation_table
 from more.infra.atomic import write_csv
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="ablate", version_base="1.3")
@@ -25,7 +27,7 @@ def main(cfg: DictConfig) -> None:
     out = Path(cfg.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, table)
-    print(table.to_string(index=False))
+    log.info("%s: %d rows\n%s", out, len(table), table.to_string(index=False))
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ Resumable: complete scene shards are kept, the rest regenerated from the same se
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -15,6 +16,7 @@ from more.learning.gpn.data import collect, per_object
 from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="collect_grasp", version_base="1.3")
@@ -27,8 +29,8 @@ def main(cfg: DictConfig) -> None:
     with World(instantiate(cfg.sim)) as world:
         manifest = collect(cfg.out, int(cfg.scenes), int(cfg.seed), instantiate(cfg.collect), world, model,
                            workers=int(cfg.workers))
-    print(f"{manifest['scenes']} scenes, {manifest['executed']} grasps ({manifest['successes']} successes), "
-          f"{manifest['labels']} labels -> {cfg.out}")
+    log.info("%d scenes, %d grasps (%d successes), %d labels -> %s", manifest["scenes"], manifest["executed"],
+             manifest["successes"], manifest["labels"], cfg.out)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@ Resumable: complete shards are kept, the missing ones are played again from thei
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -18,6 +19,7 @@ from more.evaluation.collect import Collector, collect, shard_specs
 from pipelines.compose import case_suite, grasp_evaluators, play_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="collect_push", version_base="1.3")
@@ -30,9 +32,10 @@ def main(cfg: DictConfig) -> None:
     out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), play_stamp(cfg, cfg.planner),
                   stats=cfg.stats, executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))
     run = out["run"]
-    print(f"{out['shards']} shards, {out['decisions']} trees, {out['records']} transitions -> {cfg.out}; "
-          f"this run: {run['shards']} shards, {run['records']} transitions in {run['seconds']:.0f} s "
-          f"({run['transitions_per_min']} per min, {run['workers']} workers, {run['executor']})")
+    log.info("%d shards, %d trees, %d transitions -> %s; this run: %d shards, %d transitions in %.0f s "
+             "(%s per min, %d workers, %s)", out["shards"], out["decisions"], out["records"], cfg.out,
+             run["shards"], run["records"], run["seconds"], run["transitions_per_min"], run["workers"],
+             run["executor"])
 
 
 if __name__ == "__main__":

@@ -1,10 +1,12 @@
 """The demo: one recorded MCTS episode on the first generated adversarial case (or ``case=<file>``).
 
     python -m pipelines.demo [seed=0] [planner.budget=10] [case=path/to/case.txt] [out=runs/demo]
+    python -m pipelines.demo record=live      # and watch it in a viewer started first: make view
 """
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -14,12 +16,14 @@ from omegaconf import DictConfig
 from more.evaluation.episode import run_episode
 from more.infra.atomic import write_json
 from more.viz import NullRecorder, Recorder
+from more.viz.view import live_url
 from more.world import AnalyticGrasp, cases
 from more.world.suites import generated_suite
 from more.world.world import World
 from pipelines.compose import grasp_evaluators
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="demo", version_base="1.3")
@@ -33,11 +37,13 @@ def main(cfg: DictConfig) -> None:
         case = (cases.load(cfg.case) if cfg.case
                 else generated_suite(cfg.seed, 1, "adversarial", execution, AnalyticGrasp())[0])
         cases.save(case, out / f"{case.name}.txt")
-        with Recorder(out / "episode-000.rrd") if cfg.record else NullRecorder() as recorder:
+        live = (cfg.viewer or live_url()) if str(cfg.record) == "live" else None
+        with Recorder(out / "episode-000.rrd", live=live) if cfg.record else NullRecorder() as recorder:
             ep = run_episode(case, 0, int(cfg.seed), planner, execution, planning, grasp,
                              instantiate(cfg.episode), recorder, planning_grasp)
     write_json(out / "result.json", ep.row())
-    print(f"{ep.case}: completed={ep.completed} actions={ep.num_actions} ({ep.reason}) in {ep.total_s:.1f} s -> {out}")
+    log.info("%s: completed=%s actions=%d (%s) in %.1f s -> %s", ep.case, ep.completed, ep.num_actions, ep.reason,
+             ep.total_s, out)
 
 
 if __name__ == "__main__":

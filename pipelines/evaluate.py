@@ -1,7 +1,7 @@
 """Evaluate a planner on a case suite (docs/DESIGN.md §4 contract).
 
     python -m pipelines.evaluate planner=mcts planner.budget=10 cases=dir cases.path=<folder> \
-        trials=5 seed=0 out=<dir> [record=first|all|none] [limit=N]
+        trials=5 seed=0 out=<dir> [record=first|all|none|live] [limit=N]
     python -m pipelines.evaluate planner=more cases=simple      # cases=hard (default) | simple | dir
     python -m pipelines.evaluate -m planner.budget=10,20,50      # one output folder per budget
     python -m pipelines.evaluate workers=2 [executor=ray] [ray=cluster]   # trials in parallel (times not comparable)
@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -21,6 +22,7 @@ from more.evaluation.trials import evaluate, record_mode
 from pipelines.compose import case_suite, grasp_evaluators, run_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
@@ -35,12 +37,12 @@ def main(cfg: DictConfig) -> None:
                             episode=instantiate(cfg.episode),
                             planning_grasp=planning_grasp, workers=int(cfg.workers), executor=str(cfg.executor),
                             ray=OmegaConf.to_container(cfg.ray, resolve=True), stamp=run_stamp(cfg, cases),
-                            resume=bool(cfg.resume))
+                            resume=bool(cfg.resume), viewer=cfg.viewer)
     finally:
         if hasattr(planner, "close"):  # planner.workers > 1: its planning processes
             planner.close()
     summary = (Path(cfg.out) / "summary.csv").read_text()
-    print(f"{len(episodes)} trials on {episodes['case'].nunique()} cases -> {cfg.out}\n{summary}", end="")
+    log.info("%d trials on %d cases -> %s\n%s", len(episodes), episodes["case"].nunique(), cfg.out, summary.rstrip())
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ Writes grasps.csv (one row per evaluator, scene and target), summary.csv and met
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -15,6 +16,7 @@ from more.evaluation.gpn_eval import compare
 from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="gpn_eval", version_base="1.3")
@@ -24,7 +26,8 @@ def main(cfg: DictConfig) -> None:
         evaluators |= {f"gpn_{mode}": instantiate(cfg.gpn, post_checks=mode) for mode in cfg.post_checks}
     with World(instantiate(cfg.sim)) as world:
         table = compare(evaluators, int(cfg.scenes), int(cfg.seed), int(cfg.targets), Path(cfg.out), world)
-    print(table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+    log.info("%d scenes x %d targets -> %s\n%s", int(cfg.scenes), int(cfg.targets), cfg.out,
+             table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
 
 
 if __name__ == "__main__":

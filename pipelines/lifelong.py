@@ -11,6 +11,7 @@ Prints each round's collection, fine-tune and evaluation (actions and time), the
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -25,6 +26,7 @@ from more.learning.ppn.train import PPNTrainConfig
 from pipelines.compose import case_suite, grasp_evaluators, play_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 def for_round(cfg: DictConfig, r: Round) -> DictConfig:
@@ -56,7 +58,8 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
                      train=PPNTrainConfig(**OmegaConf.to_container(c.train, resolve=True)),
                      eval_cases=case_suite(c.evaluate.cases, int(c.evaluate.limit)), eval_planner=planner,
                      eval_stamp=eval_stamp, sim=sim, grasp=grasp, planning_grasp=planning_grasp, episode=episode,
-                     seed=int(c.seed), workers=int(c.collect.workers), trials=int(c.evaluate.trials))
+                     seed=int(c.seed), workers=int(c.collect.workers), trials=int(c.evaluate.trials),
+                     executor=str(c.collect.executor), ray=OmegaConf.to_container(c.ray, resolve=True))
 
 
 def round_zero(cfg: DictConfig) -> RoundZero:
@@ -70,12 +73,12 @@ def main(cfg: DictConfig) -> None:
     for r in lifelong.rounds(cfg.prev, list(cfg.data), cfg.root, int(cfg.rounds), int(cfg.round), cfg.out):
         state = lifelong.run_round(r, work_of(for_round(cfg, r), r))
         work = state["work"]
-        print(f"{lifelong.round_line(state)}\n  this run: {work['shards']} shards collected, "
-              f"{'fine-tuned' if work['trained'] else 'fine-tune already done'}, {work['trials']} trials evaluated")
+        log.info("%s\n  this run: %d shards collected, %s, %d trials evaluated", lifelong.round_line(state),
+                 work["shards"], "fine-tuned" if work["trained"] else "fine-tune already done", work["trials"])
         done.append(r.out)
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         table = lifelong.table(round_zero(cfg), done, int(cfg.evaluate.trials))
-        print(table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+        log.info("rounds:\n%s", table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
 
 
 if __name__ == "__main__":

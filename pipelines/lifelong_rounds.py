@@ -4,6 +4,7 @@ the main evaluation of MORE-N on the rounds' cases and trials) and rounds 1..K (
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -13,6 +14,8 @@ from more.evaluation import lifelong
 from more.infra.atomic import write_csv
 from pipelines.lifelong import CONF, round_zero
 
+log = logging.getLogger(__name__)
+
 
 @hydra.main(config_path=CONF, config_name="lifelong", version_base="1.3")
 def main(cfg: DictConfig) -> None:
@@ -21,7 +24,7 @@ def main(cfg: DictConfig) -> None:
     out = Path(cfg.table.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, table)
-    print(f"{out}:\n{table.to_string(index=False, float_format=lambda v: f'{v:.3g}')}")
+    log.info("%s:\n%s", out, table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
 
 
 if __name__ == "__main__":

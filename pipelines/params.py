@@ -7,6 +7,7 @@ with DVC's Hydra composition on (``.dvc/config``), for users of plain ``dvc repr
 
 from __future__ import annotations
 
+import logging
 import sys
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from omegaconf import OmegaConf
 from more.infra.atomic import write_text
 
 ROOT = Path(__file__).resolve().parents[1]
+log = logging.getLogger(__name__)
 
 
 def compose_params(overrides: list[str] | None = None) -> str:
@@ -27,9 +29,10 @@ def compose_params(overrides: list[str] | None = None) -> str:
 
 
 def main(argv: list[str]) -> None:
+    logging.basicConfig(format="%(message)s", level=logging.INFO, stream=sys.stdout)  # a CLI: its line to stdout
     out = ROOT / "params.yaml"
     write_text(out, compose_params(argv))
-    print(f"{out.relative_to(ROOT)}: {' '.join(argv) or 'default profile'}")
+    log.info("%s: %s", out.relative_to(ROOT), " ".join(argv) or "default profile")
 
 
 if __name__ == "__main__":

@@ -10,6 +10,7 @@ perception.csv and perception.json (pose errors against the hidden truth, sim_re
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -21,6 +22,7 @@ from more.robot.evaluation import evaluate_robot
 from pipelines.compose import case_suite, grasp_evaluators, run_stamp
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="real_eval", version_base="1.3")
@@ -39,7 +41,7 @@ def main(cfg: DictConfig) -> None:
     finally:
         robot.close()
     summary = (Path(cfg.out) / "summary.csv").read_text()
-    print(f"{len(episodes)} trials on {episodes['case'].nunique()} cases -> {cfg.out}\n{summary}", end="")
+    log.info("%d trials on %d cases -> %s\n%s", len(episodes), episodes["case"].nunique(), cfg.out, summary.rstrip())
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, 
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -14,11 +15,12 @@ from more.learning.gpn.train import TrainConfig, train
 from pipelines.compose import metrics_line, train_config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="train_gpn", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    print(metrics_line(train(cfg.data, cfg.out, train_config(TrainConfig, cfg))))
+    log.info("%s -> %s", metrics_line(train(cfg.data, cfg.out, train_config(TrainConfig, cfg))), cfg.out)
 
 
 if __name__ == "__main__":

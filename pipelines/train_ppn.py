@@ -9,6 +9,7 @@ Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, 
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import hydra
@@ -18,12 +19,13 @@ from more.learning.ppn.train import PPNTrainConfig, train
 from pipelines.compose import metrics_line, train_config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
+log = logging.getLogger(__name__)
 
 
 @hydra.main(config_path=CONF, config_name="train_ppn", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     data = list(cfg.data) if OmegaConf.is_list(cfg.data) else cfg.data
-    print(metrics_line(train(data, cfg.out, train_config(PPNTrainConfig, cfg))))
+    log.info("%s -> %s", metrics_line(train(data, cfg.out, train_config(PPNTrainConfig, cfg))), cfg.out)
 
 
 if __name__ == "__main__":

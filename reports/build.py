@@ -11,6 +11,7 @@ and one PPN forward for the PPN figure.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import platform
 from pathlib import Path
@@ -37,11 +38,13 @@ from reports.tables import (
     real_table,
     results_table,
     table_runs,
+    to_markdown,
 )
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 REGENERATE = {"default": "make demo", "full": "make full"}
 """The command that rebuilds a profile's whole report (``dvc exp run -S profile=<name>`` otherwise)."""
+log = logging.getLogger(__name__)
 
 
 def machine() -> str:
@@ -106,13 +109,14 @@ def _table_section(tcfg, evaluate: Path, quoted: dict, name: str, kind: str, out
 
 
 def _targets(suite: Path) -> list[str]:
-    checks = must_reach(suite)
-    lines = [f"## The claim (issues 6 and 17) on `{suite}`\n", "| target | met | ours |", "|---|---|---|"]
-    for claim, met, numbers in checks:
-        lines.append(f"| {claim} | {'-' if met is None else 'yes' if met else '**no**'} | {numbers} |")
-    if not checks:
-        lines.append("| (MCTS-50, MORE-10/50 or PPN runs missing) | - | - |")
-    return lines + [""]
+    rows = _checks(must_reach(suite)) or [("(MCTS-50, MORE-10/50 or PPN runs missing)", "-", "-")]
+    return [f"## The claim (issues 6 and 17) on `{suite}`\n",
+            to_markdown(pd.DataFrame(rows, columns=["target", "met", "ours"])), ""]
+
+
+def _checks(checks: list[tuple[str, bool | None, str]]) -> list[tuple[str, str, str]]:
+    """(claim, met, numbers) as table cells: met is ``yes``, ``**no**`` or ``-`` (a run missing)."""
+    return [(claim, "-" if met is None else "yes" if met else "**no**", numbers) for claim, met, numbers in checks]
 
 
 def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
@@ -125,9 +129,8 @@ def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
     lines = [head, "Time = planning only, as in the paper. Ours: the first cases of the hard suite through "
              "`robot=sim_real` (perturbed blocks, a miscalibrated noisy RealSense, planning on perceived poses); "
              "the paper's: 6 real cases (4 simple, 2 hard) on a UR5e.\n", text,
-             "| target (issue 7) | met | ours |", "|---|---|---|"]
-    for claim, met, numbers in real_checks(real_dir, sim_suite):
-        lines.append(f"| {claim} | {'-' if met is None else 'yes' if met else '**no**'} | {numbers} |")
+             to_markdown(pd.DataFrame(_checks(real_checks(real_dir, sim_suite)),
+                                      columns=["target (issue 7)", "met", "ours"]))]
     return lines + [""]
 
 
@@ -208,7 +211,7 @@ def _flat(metrics: dict) -> str:
 
 @hydra.main(config_path=CONF, config_name="report", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    print(build(cfg))
+    log.info("%s", build(cfg))
 
 
 if __name__ == "__main__":

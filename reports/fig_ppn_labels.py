@@ -10,6 +10,8 @@ to 120 px around the push start so the 3x3 patch is visible.
 from __future__ import annotations
 
 import argparse
+import logging
+import sys
 from pathlib import Path
 
 import matplotlib
@@ -22,6 +24,8 @@ from matplotlib.colors import LogNorm  # noqa: E402
 from more.learning.ppn.labels import PushGeometry, label_maps, ppn_input, start_in_push_frame  # noqa: E402
 from more.learning.ppn.store import iter_shards  # noqa: E402
 from reports.plotting import save  # noqa: E402
+
+log = logging.getLogger(__name__)
 
 
 def draw(data: Path, out: Path, record: int | None = None) -> Path:
@@ -78,7 +82,8 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", type=Path, default=Path("reports/out/ppn_labels.png"))
     ap.add_argument("--record", type=int, default=None)
     args = ap.parse_args(argv)
-    print(draw(args.data, args.out, args.record))
+    logging.basicConfig(format="%(message)s", level=logging.INFO, stream=sys.stdout)  # a CLI: the figure's path
+    log.info("%s", draw(args.data, args.out, args.record))
 
 
 if __name__ == "__main__":

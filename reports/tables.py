@@ -37,25 +37,32 @@ def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple], time: str
     return pd.DataFrame(rows)
 
 
+def to_markdown(cells: pd.DataFrame) -> str:
+    """A frame of formatted cells as a GitHub (pipe) table, by pandas' ``to_markdown`` (tabulate): the
+    cells as given (no number parsing) and unpadded, so that a row reads ``| a | b |``."""
+    return cells.to_markdown(index=False, tablefmt="pipe", stralign=None, numalign=None, disable_numparse=True)
+
+
 def markdown(table: pd.DataFrame) -> str:
     """A GitHub table: actions 2 decimals, time in s, percentages; missing values as '-'."""
-    head = "| | method | actions | time | completion | grasp success | cases x trials |\n|---|---|---|---|---|---|---|"
-    lines = [head]
+    rows = []
     for r in table.itertuples():
         size = f"{int(r.cases)} x {int(r.trials)}" + (f" ({int(r.unsolved)} unsolved)" if r.unsolved else "") \
             if r.source == "ours" else "-"
-        lines.append(f"| {r.source} | {r.method} | {_num(r.actions, '{:.2f}')} | {_num(r.time_s, '{:.2f} s')} | "
-                     f"{_num(r.completion, '{:.1%}')} | {_num(r.grasp_success, '{:.1%}')} | {size} |")
-    return "\n".join(lines) + "\n"
+        rows.append({"": r.source, "method": r.method, "actions": _num(r.actions, "{:.2f}"),
+                     "time": _num(r.time_s, "{:.2f} s"), "completion": _num(r.completion, "{:.1%}"),
+                     "grasp success": _num(r.grasp_success, "{:.1%}"), "cases x trials": size})
+    columns = ["", "method", "actions", "time", "completion", "grasp success", "cases x trials"]
+    return to_markdown(pd.DataFrame(rows, columns=columns)) + "\n"
 
 
 def frame_markdown(frame: pd.DataFrame) -> str:
     """Any table as GitHub markdown, floats to 3 significant digits."""
     def cell(v) -> str:
         return _num(v, "{:.3g}") if isinstance(v, float) else str(v)
-    lines = ["| " + " | ".join(map(str, frame.columns)) + " |", "|" + "---|" * len(frame.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
+    cells = pd.DataFrame([[cell(v) for v in row] for row in frame.itertuples(index=False)],
+                         columns=[str(c) for c in frame.columns])
+    return to_markdown(cells)
 
 
 def _num(v, fmt: str) -> str:
@@ -158,15 +165,14 @@ def lifelong_table(rounds: pd.DataFrame) -> pd.DataFrame:
 
 def lifelong_markdown(table: pd.DataFrame) -> str:
     """``lifelong_table`` as a GitHub table."""
-    head = ("| round | collected by | arrangements | new transitions | total transitions | collect | train | "
-            "evaluated | actions | vs round 0 | time | vs round 0 | completion | grasp success |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    lines = [head]
+    rows = []
     for r in table.itertuples():
         evaluated = "-" if not isinstance(r.eval, str) else f"{r.eval}, {int(r.cases)} x {int(r.trials)}"
-        lines.append(f"| {int(r.round)} | {r.planner_collect} | {int(r.arrangements)} | {int(r.new_transitions)} | "
-                     f"{int(r.total_transitions)} | {_num(r.collect_s, '{:.0f} s')} | {_num(r.train_s, '{:.0f} s')} | "
-                     f"{evaluated} | {_num(r.actions_per_case, '{:.2f}')} | {_num(r.actions_vs_0, '{:+.2f}')} | "
-                     f"{_num(r.time_s, '{:.2f} s')} | {_num(r.time_vs_0, '{:.2f} x')} | "
-                     f"{_num(r.completion, '{:.1%}')} | {_num(r.grasp_success, '{:.1%}')} |")
-    return "\n".join(lines) + "\n"
+        rows.append([str(int(r.round)), str(r.planner_collect), str(int(r.arrangements)), str(int(r.new_transitions)),
+                     str(int(r.total_transitions)), _num(r.collect_s, "{:.0f} s"), _num(r.train_s, "{:.0f} s"),
+                     evaluated, _num(r.actions_per_case, "{:.2f}"), _num(r.actions_vs_0, "{:+.2f}"),
+                     _num(r.time_s, "{:.2f} s"), _num(r.time_vs_0, "{:.2f} x"), _num(r.completion, "{:.1%}"),
+                     _num(r.grasp_success, "{:.1%}")])
+    columns = ["round", "collected by", "arrangements", "new transitions", "total transitions", "collect", "train",
+               "evaluated", "actions", "vs round 0", "time", "vs round 0", "completion", "grasp success"]
+    return to_markdown(pd.DataFrame(rows, columns=columns)) + "\n"

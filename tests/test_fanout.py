@@ -1,6 +1,8 @@
 """Fan-out (more.infra.fanout) of collection and evaluation: the local process pool and a local Ray instance
 give the same dataset folder as one worker, evaluation with 2 workers the same episodes as serial, a
-dying worker is named and never hangs, a planner with a PPN prior pickles, and Hydra's launchers."""
+dying worker is named and never hangs, a planner with a PPN prior pickles, and Hydra's launchers. The Ray
+and launcher tests skip without their extras ([ray], [slurm], [joblib]); executor=ray without Ray says how
+to install it."""
 
 from __future__ import annotations
 
@@ -102,8 +104,9 @@ def test_local_pool_collection_equals_serial(job, serial, tmp_path):
     files_equal(serial, out)
 
 
+@pytest.mark.slow  # a local Ray instance and two collections: ~1 min
 def test_ray_collection_equals_serial_and_extends_a_local_folder(job, serial, tmp_path):
-    import ray  # noqa: PLC0415
+    ray = pytest.importorskip("ray")
 
     out = tmp_path / "ray"
     collect(out, job[1][:1], job[0], seed=5, workers=1, progress=False)  # begun locally ...
@@ -131,6 +134,7 @@ def test_dead_local_worker_names_the_item_and_errors_surface():
 
 
 def test_dead_ray_actor_names_the_item():
+    pytest.importorskip("ray")
     from ray import cloudpickle  # noqa: PLC0415 -- Ray's own copy pickles what it sends
 
     cloudpickle.register_pickle_by_value(fanout_work)  # Ray's workers cannot import the tests
@@ -149,6 +153,17 @@ def test_dead_ray_actor_names_the_item():
         assert not ray.is_initialized()
     finally:
         cloudpickle.unregister_pickle_by_value(fanout_work)
+
+
+def test_executor_ray_without_ray_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` raises ImportError, as without the extra
+    monkeypatch.setenv("RAY_USAGE_STATS_ENABLED", "0")  # ray_session sets it; restored afterwards
+    hint = r"executor=ray needs Ray: pip install -e '\.\[ray\]' \(or make setup\)"
+    with pytest.raises(ImportError, match=hint):
+        list(fan_out(work, [0, 1], setup, (10,), workers=2, executor="ray"))
+    with pytest.raises(ImportError, match=hint), ray_session(RayConfig()):
+        pass
+    assert sorted(r for _, r in fan_out(work, [0, 1], setup, (10,), workers=1)) == [10, 11], "local needs no Ray"
 
 
 # --- evaluation ------------------------------------------------------------------------------------
@@ -196,6 +211,10 @@ def test_planner_with_a_ppn_prior_pickles_to_workers():
 
 # --- Hydra launchers -------------------------------------------------------------------------------
 
+PLUGINS = {"JoblibLauncher": "hydra_plugins.hydra_joblib_launcher",      # the [joblib] extra
+           "SlurmLauncher": "hydra_plugins.hydra_submitit_launcher"}     # the [slurm] extra
+
+
 @pytest.mark.parametrize("overrides, target", [
     (["hydra/launcher=joblib", "hydra.launcher.n_jobs=2"], "JoblibLauncher"),
     (["+launcher=joblib"], "JoblibLauncher"),
@@ -203,6 +222,7 @@ def test_planner_with_a_ppn_prior_pickles_to_workers():
     (["+launcher=slurm"], "SlurmLauncher"),
 ])
 def test_launchers_compose(overrides, target):
+    pytest.importorskip(PLUGINS[target])
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         for name in ("evaluate", "collect_push"):
             cfg = compose(name, overrides=[*overrides, "executor=ray", "ray=cluster"], return_hydra_config=True)
@@ -211,6 +231,7 @@ def test_launchers_compose(overrides, target):
 
 
 def test_joblib_multirun_runs_two_jobs(tmp_path):
+    pytest.importorskip(PLUGINS["JoblibLauncher"])
     folder = tmp_path / "cases"
     folder.mkdir()
     cases.save(_cases()[1], folder / "easy.txt")

@@ -95,6 +95,7 @@ def test_execution_and_planning_evaluators_compose_independently(tmp_path):
     assert one is other and isinstance(one, GPNGrasp) and one.post_checks == "none", "equal nodes: one network"
 
 
+@pytest.mark.slow  # trains a GPN for 1.5 min
 def test_a_trained_tiny_gpn_grasps_a_free_target(tmp_path, world):
     """Trained a few epochs on a handful of simulated grasp trials, the network alone (no post-checks)
     picks a grasp on a free target that the simulator executes successfully."""

@@ -53,6 +53,7 @@ def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
     assert obs.seg[est.row, est.col] == obs.target_label and 0 <= est.angle_index < 16
 
 
+@pytest.mark.slow  # two 40-epoch trainings, one killed: ~1.5 min
 def test_killed_training_resumes_from_its_checkpoint(data, tmp_path):
     code = ("import sys; from more.learning.gpn.train import TrainConfig, train; "
             f"train(sys.argv[1], sys.argv[2], TrainConfig(model='gpn_fast', model_kwargs={SMALL!r}, epochs=40, "

@@ -117,9 +117,11 @@ def test_agreement_counts_roots_where_the_top_ranked_push_is_mctss_best(data):
 def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
     straight = train(data, tmp_path / "straight", cfg(epochs=2), progress=False)
     sliced = tmp_path / "sliced"
-    train(data, sliced, cfg(epochs=2), progress=False, max_epochs=1)  # a job cut after one epoch
+    train(data, sliced, cfg(epochs=2, device="cpu"), progress=False, max_epochs=1)  # a job cut after one epoch
     assert torch.load(sliced / "checkpoint.pt", weights_only=True)["epoch"] == 1
-    resumed = train(data, sliced, cfg(epochs=2), progress=False)
+    with pytest.raises(CheckpointError, match="checkpoint"):  # other settings do not resume it ...
+        train(data, sliced, cfg(epochs=2, lr=2e-3), progress=False)
+    resumed = train(data, sliced, cfg(epochs=2, device="auto"), progress=False)  # ... another device does
     assert {k: v for k, v in resumed.items() if k != "seconds"} == pytest.approx(
         {k: v for k, v in straight.items() if k != "seconds"})
     a = torch.load(tmp_path / "straight" / "model.pt", weights_only=True)

@@ -221,3 +221,19 @@ def test_real_eval_config_composes(overrides):
         robot.close()
     assert isinstance(instantiate(cfg.perception, _convert_="all"), PerceptionConfig)
     assert int(cfg.limit) == 6
+
+
+def test_robot_stage_recording_shows_the_camera_and_the_believed_blocks(tmp_path, robot):
+    from rerun.chunk import RrdReader
+
+    cases = [_clutter(2, 5)]
+    planner = TreePlanner(budget=2, search=SearchConfig(budget=2))
+    evaluate_robot(cases, planner, robot, SimConfig(), AnalyticGrasp(), trials=1, seed=0, out=tmp_path, record="first")
+    (rrd,) = tmp_path.glob("*.rrd")
+    seen: dict[str, set[str]] = {}
+    for c in RrdReader(rrd).stream():
+        seen.setdefault(c.entity_path.lstrip("/"), set()).update(c.to_record_batch().schema.names)
+    assert {"Pinhole:image_from_camera", "Transform3D:translation"} <= seen["world/camera"]
+    assert any(n.startswith(("EncodedImage:", "Image:")) for n in seen["world/camera/image"])
+    blocks = [e for e in seen if e.startswith("world/blocks/")]
+    assert blocks and all("Mesh3D:vertex_positions" in seen[e] for e in blocks)  # the belief, in 3-D

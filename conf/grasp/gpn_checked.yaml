@@ -3,4 +3,4 @@
 _target_: more.learning.gpn.evaluator.GPNGrasp
 model_dir: runs/train_gpn
 post_checks: stable
-device: auto
+device: ${oc.select:device,auto}   # the root config's device (auto | cpu | cuda)

@@ -18,4 +18,4 @@ search:
 prior:
   _target_: more.learning.ppn.prior.PPNPrior
   model_dir: runs/train_ppn/stage2   # a train_ppn output folder (model.json + model.pt)
-  device: auto
+  device: ${oc.select:device,auto}   # the root config's device (auto | cpu | cuda)

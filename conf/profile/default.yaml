@@ -26,6 +26,7 @@ evaluate:
   budgets: [10, 50]        # MCTS-N and MORE-N (full, paper: 10, 20, 50); the PPN searches nothing
   trials: 1             # paper: 5 (profile=full)
   limit: 0              # first N cases of each suite (0: all)
+  workers: 1            # trials in parallel: keep 1 for reported times (more give the same rows, faster)
 ablate:
   suite: hard
   fractions: [0.25]     # PPNs trained on these shares of the training arrangements (1.0: the main one)

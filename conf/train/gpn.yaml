@@ -11,3 +11,4 @@ augment: true
 beta: 1.0
 seed: 0
 threads: 0
+device: ${oc.select:device,auto}   # the root config's device: auto (CUDA when present) | cpu | cuda

@@ -15,3 +15,4 @@ mirror: true          # flip half the records across the push axis (not in the r
 seed: 0
 threads: 0
 channels_last: true  # see PPNTrainConfig: a oneDNN crash some narrow custom nets hit
+device: ${oc.select:device,auto}   # the root config's device: auto (CUDA when present) | cpu | cuda

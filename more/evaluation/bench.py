@@ -3,12 +3,13 @@
 Prints one ``name: value unit`` line per benchmark, the median over >= 50 repetitions, on the
 paper-case scenes (generated scenes when ``../shared`` is absent); ``mcts50_decision_s`` on the
 generated adversarial suite, and ``parallel_speedup_2w`` (serial / 2-worker MCTS-50 decision time)
-on the same decisions. Progress goes to stderr.
+on the same decisions. Progress is logged (``logging``; to stderr when run as the command).
 """
 
 from __future__ import annotations
 
 import argparse
+import logging
 import statistics
 import sys
 import time
@@ -26,6 +27,8 @@ from more.world.cases import Case
 from more.world.pushes import sample_pushes
 from more.world.suites import generated_cases, paper_cases
 from more.world.world import World
+
+log = logging.getLogger(__name__)
 
 REPS = 60
 SUITE_DIR = Path("runs/cases/generated-s0-a22-e0")
@@ -103,9 +106,9 @@ def _more_prior():
     from more.learning.ppn.prior import PPNPrior  # noqa: PLC0415
 
     if (TRAINED_PPN / "model.pt").is_file():
-        print(f"[bench] MORE's prior: {TRAINED_PPN}", file=sys.stderr, flush=True)
+        log.info("MORE's prior: %s", TRAINED_PPN)
         return PPNPrior(TRAINED_PPN, device="cpu")
-    print("[bench] MORE's prior: an untrained ppn_state (no runs/train_ppn/stage2)", file=sys.stderr, flush=True)
+    log.info("MORE's prior: an untrained ppn_state (no %s)", TRAINED_PPN)
     torch.manual_seed(0)
     return PPNPrior(model=fuse_batchnorm(build_ppn("ppn_state").eval()).to(memory_format=torch.channels_last))
 
@@ -151,8 +154,8 @@ def bench_mcts50_decision(world: World, cases: list[Case]) -> float:
 
 def _speedup(world: World, rules: str) -> float:
     serial, parallel = _decisions(world, rules, 1), _decisions(world, rules, 2)
-    print(f"[bench] {rules.upper()}-50 decision: serial median {statistics.median(serial):.2f} s, 2 workers "
-          f"{statistics.median(parallel):.2f} s", file=sys.stderr, flush=True)
+    log.info("%s-50 decision: serial median %.2f s, 2 workers %.2f s", rules.upper(), statistics.median(serial),
+             statistics.median(parallel))
     return sum(serial) / sum(parallel)
 
 
@@ -244,12 +247,15 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m more.bench", description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=sorted(BENCHES), action="append", help="run just this benchmark (repeatable)")
     args = ap.parse_args(argv)
+    # progress to stderr as "[bench] ...", the contract's result lines alone on stdout
+    logging.basicConfig(format="[%(module)s] %(message)s", level=logging.INFO, stream=sys.stderr)
     cases = scenes()
     world = World()
     try:
         for name in args.only or list(BENCHES):
-            print(f"[bench] {name} on {len(cases)} scenes ...", file=sys.stderr, flush=True)
+            log.info("%s on %d scenes ...", name, len(cases))
             value = BENCHES[name](world, cases)
+            # the contract's result line: stdout, not a log
             print(f"{name}: {value:.3f} {UNITS.get(name, name.rsplit('_', 1)[1])}", flush=True)
     finally:
         world.close()

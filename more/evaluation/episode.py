@@ -104,6 +104,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
         obs = execution.observe()
         best = grasp.evaluate(obs)
         rec.log_observation(obs, step)
+        _log_world(rec, execution, step)
         rec.log_scalars(step, q=best.score)
         if best.score <= config.grasp_threshold and config.disagreement == "grasp" and model.grasp is not grasp:
             planned = model.grasp.evaluate(obs)
@@ -113,6 +114,11 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
             trace.append(f"g {best.row} {best.col} {best.angle_index}")
             out = execution.grasp(best.world_xy(execution.workspace), best.angle, best.surface_z(obs))
             rec.log_grasp((best.row + 0.5, best.col + 0.5), best.angle, step, success=out.success)
+            if rec.enabled:
+                sim = planning.config  # the grasp's geometry (World.grasp)
+                rec.log_grasp_path(best.world_xy(execution.workspace), best.angle,
+                                   max(best.surface_z(obs) - sim.grasp_depth, 0.002), sim.lift_height, step,
+                                   success=out.success)
             if out.success:
                 successes += 1
                 reason = "grasped"
@@ -139,6 +145,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
         push = result.action
         trace.append(f"p {push.start[0]} {push.start[1]} {push.end[0]} {push.end[1]}")
         rec.log_push(push.start, push.end, step)
+        rec.log_push_path(*push.to_world(execution.workspace), planning.config.push_z, step)
         out = execution.push(*push.to_world(execution.workspace))
         pushes += 1
         if not out.valid and out.reason == "blowup":
@@ -150,10 +157,22 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
     else:
         step = config.max_actions
     rec.log_observation(execution.observe(), step + 1)
+    _log_world(rec, execution, step + 1)
     total = time.perf_counter() - t0
     return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
                    pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations,
                    ";".join(trace))
+
+
+def _log_world(rec: Recorder | NullRecorder, execution: World, step: int) -> None:
+    """The execution side's blocks in 3-D and, on the robot stage (``PerceivedScene.last_frame``),
+    the camera frame the blocks were perceived from."""
+    if not rec.enabled:
+        return
+    rec.log_blocks(execution.placed_blocks(), step, workspace=execution.workspace)
+    frame = getattr(execution, "last_frame", None)
+    if frame is not None:
+        rec.log_camera(frame, step)
 
 
 def _search_timeline(rec: Recorder | NullRecorder):

@@ -31,7 +31,7 @@ import json
 import re
 import shutil
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -43,6 +43,7 @@ from more.evaluation.episode import EpisodeConfig
 from more.evaluation.metrics import summarise
 from more.evaluation.trials import evaluate
 from more.infra.atomic import plain, write_json
+from more.infra.fanout import RayConfig
 from more.infra.resume import read_rows
 from more.infra.stamp import digest, file_digest
 from more.learning.ppn.store import shard_paths
@@ -120,10 +121,10 @@ def rounds(prev: str | Path, data: Sequence[str | Path], root: str | Path, count
 class RoundWork:
     """How a round is played: collection shards and collector (its planner's prior is the previous
     PPN), the stamp of the collection's settings (``more.infra.stamp``; the previous PPN's digest is
-    added here) and seed and workers; the fine-tune's training config (``model``, ``model_kwargs``
-    and ``init`` are taken from the previous PPN); the evaluation cases, a planner built from the
-    round's PPN folder, the stamp of its settings, trials and the simulation, grasp and episode
-    settings."""
+    added here), seed, workers and where they run (``executor``, ``ray``: ``more.infra.fanout``);
+    the fine-tune's training config (``model``, ``model_kwargs`` and ``init`` are taken from the
+    previous PPN); the evaluation cases, a planner built from the round's PPN folder, the stamp of
+    its settings, trials and the simulation, grasp and episode settings."""
 
     specs: Sequence[ShardSpec]
     collector: Collector
@@ -139,6 +140,8 @@ class RoundWork:
     seed: int = 0
     workers: int = 2
     trials: int = 1
+    executor: str = "local"
+    ray: RayConfig | Mapping | None = None
 
 
 def finetune_config(base: PPNTrainConfig, prev: Path) -> PPNTrainConfig:
@@ -177,7 +180,8 @@ def run_round(r: Round, w: RoundWork, progress: bool = True) -> dict:
 
     # (a) the round's planner (MORE with the previous PPN) solves the round's arrangements
     settings = {**w.collect_stamp, "inputs": {**w.collect_stamp["inputs"], "prior": file_digest(r.prev / "model.pt")}}
-    res = collect(r.data_dir, w.specs, w.collector, w.seed, w.workers, settings, progress=progress)
+    res = collect(r.data_dir, w.specs, w.collector, w.seed, w.workers, settings, progress=progress,
+                  executor=w.executor, ray=w.ray)
     run = res["run"]
     work["shards"] = run["shards"]
     if run["shards"]:

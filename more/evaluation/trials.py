@@ -29,12 +29,14 @@ from more.infra.resume import open_log
 from more.infra.seeding import trial_seed
 from more.planning.planners import Planner
 from more.viz import NullRecorder, Recorder
+from more.viz.view import live_url
 from more.world.cases import Case
 from more.world.config import SimConfig
 from more.world.grasp import GraspEvaluator
 from more.world.world import World
 
-RECORD_MODES = ("first", "all", "none")
+RECORD_MODES = ("first", "all", "none", "live")
+"""first: the first trial of each case; all; none; live: all, each also streamed to a running viewer."""
 
 
 def record_mode(value: object) -> str:
@@ -122,18 +124,23 @@ def play_trial(worker: _TrialWorker, item: Trial) -> tuple[dict, bytes | None]:
 def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: GraspEvaluator, trials: int,
              seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
              planning_grasp: GraspEvaluator | None = None, workers: int = 1, executor: str = "local",
-             ray: RayConfig | Mapping | None = None, stamp: Any = None, resume: bool = True) -> pd.DataFrame:
+             ray: RayConfig | Mapping | None = None, stamp: Any = None, resume: bool = True,
+             viewer: str | None = None) -> pd.DataFrame:
     """Every case x trial in simulation; returns the episodes table and writes the outputs of
-    ``run_trials``. ``workers=1`` (the default) plays them one at a time in this process, as timing
-    figures need; more fan the trials out (``more.infra.fanout``: ``executor`` local or ray), each worker
-    with its own two worlds and copy of the planner, for the same rows but the time columns."""
+    ``run_trials`` (``record="live"`` also streams each trial to the viewer at ``viewer``, default
+    ``more.viz.view.live_url()``, and needs ``workers=1``). ``workers=1`` (the default) plays them
+    one at a time in this process, as timing figures need; more fan the trials out
+    (``more.infra.fanout``: ``executor`` local or ray), each worker with its own two worlds and copy
+    of the planner, for the same rows but the time columns."""
+    if record == "live" and (workers > 1 or executor != "local"):
+        raise ValueError(f"record=live streams from this process: use workers=1 (not {workers}, executor={executor})")
     if workers <= 1 and executor == "local":
         with World(sim) as execution, World(sim) as planning:
             def play(case: Case, trial: int, s: int, recorder: Recorder | NullRecorder) -> Episode:
                 return run_episode(case, trial, s, planner, execution, planning, grasp, episode, recorder,
                                    planning_grasp)
 
-            return run_trials(cases, planner, trials, seed, out, play, record, stamp, resume)
+            return run_trials(cases, planner, trials, seed, out, play, record, stamp, resume, viewer)
     threads = max(1, (os.cpu_count() or 1) // workers) if executor == "local" else 0
     job = SimTrials(planner, sim, grasp, planning_grasp, episode, threads)
     fan = Fanout(executor, workers, RayConfig.of(ray))
@@ -149,7 +156,8 @@ def evaluate(cases: Sequence[Case], planner: Planner, sim: SimConfig, grasp: Gra
 
 
 def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: Path, play: Play,
-               record: str = "first", stamp: Any = None, resume: bool = True) -> pd.DataFrame:
+               record: str = "first", stamp: Any = None, resume: bool = True,
+               viewer: str | None = None) -> pd.DataFrame:
     """Play every case x trial with ``play``, one at a time in this process; returns the episodes
     table and writes ``episodes.csv``, ``summary.csv`` (and its row as ``summary.json``, DVC metrics)
     and the recordings into ``out``. Finished trials are appended to ``episodes.jsonl`` as they end,
@@ -157,9 +165,11 @@ def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, 
     settings, inputs and code, ``more.infra.stamp``; ``more.infra.resume``): another run's log is a
     ``ResumeError``, or with ``resume`` False is moved aside and the trials are played afresh."""
 
+    live = (viewer or live_url()) if record == "live" else None
+
     def play_all(todo: list[Trial]) -> Iterator[tuple[Trial, dict]]:
         for item in todo:
-            recorder = Recorder(out / f"{item.name}.rrd") if item.record else NullRecorder()
+            recorder = (Recorder(out / f"{item.name}.rrd", live=live) if item.record else NullRecorder())
             with recorder:
                 ep = play(item.case, item.trial, item.seed, recorder)
             yield item, ep.row()
@@ -170,7 +180,7 @@ def run_trials(cases: Sequence[Case], planner: Planner, trials: int, seed: int, 
 def _run(cases: Sequence[Case], planner: Planner, trials: int, seed: int, out: Path, record: str,
          play_all: Callable[[list[Trial]], Iterator[tuple[Trial, dict]]], stamp: Any, resume: bool) -> pd.DataFrame:
     out.mkdir(parents=True, exist_ok=True)
-    every = [Trial(c, t, trial_seed(seed, c.name, t), record == "all" or (record == "first" and t == 0))
+    every = [Trial(c, t, trial_seed(seed, c.name, t), record in ("all", "live") or (record == "first" and t == 0))
              for c in cases for t in range(trials)]
     with open_log(out / "episodes.jsonl", stamp, resume) as log:
         done = {(r["case"], int(r["trial"]), int(r["seed"])): r for r in log.rows}

@@ -17,7 +17,9 @@ Backends:
   cluster (only this driver disconnects at the end; the cluster stays up). Ray's usage statistics
   are switched off (``RAY_USAGE_STATS_ENABLED=0``, no dashboard) before Ray starts; a cluster
   started with ``ray start`` needs the same variable set there. Cluster nodes must be able to import
-  ``more`` (the project installed in the same environment, or ``runtime_env``).
+  ``more`` (the project installed in the same environment, or ``runtime_env``). Ray is an optional
+  extra: without it, ``executor=ray`` raises an ``ImportError`` that says how to install it
+  (``RAY_HINT``).
 
 A worker that dies mid-item (a segfault, the OOM killer, a lost node) is replaced and the item
 retried ``retries`` times; after that ``WorkerDied`` names the item. An exception raised by ``work``
@@ -41,6 +43,7 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 EXECUTORS = ("local", "ray")
+RAY_HINT = "executor=ray needs Ray: pip install -e '.[ray]' (or make setup)"
 
 
 class FanoutError(ValueError):
@@ -52,8 +55,8 @@ class RayConfig:
     """Where and how Ray runs (``conf/ray/*.yaml``).
 
     Attributes:
-        address: None = start a local instance for this call; ``auto`` or ``ray://host:port`` = join
-            a running cluster.
+        address: None (or ``local``, the spelling a DVC parameter can carry) = start a local instance
+            for this call; ``auto`` or ``ray://host:port`` = join a running cluster.
         num_cpus: CPUs each worker actor reserves (and, for a local instance, per worker started).
         log_to_driver: print the workers' stdout/stderr here (off: PyBullet's and tqdm's chatter
             would interleave with the caller's output; errors come back through the results anyway).
@@ -80,6 +83,8 @@ class RayConfig:
             raise FanoutError(f"unknown ray option(s) {unknown}; known: {sorted(known)}")
         if data.get("runtime_env") is not None:
             data["runtime_env"] = dict(data["runtime_env"])
+        if data.get("address") == "local":
+            data["address"] = None
         return cls(**data)
 
 
@@ -170,7 +175,10 @@ def ray_session(config: RayConfig | Mapping[str, Any] | None = None, workers: in
     on exit; the cluster keeps running)."""
     config = RayConfig.of(config)
     os.environ["RAY_USAGE_STATS_ENABLED"] = "0"  # before ray is imported: no usage report, ever
-    import ray  # noqa: PLC0415 -- optional backend, and its import reads the variable above
+    try:
+        import ray  # noqa: PLC0415 -- optional backend, and its import reads the variable above
+    except ImportError as e:
+        raise ImportError(f"{RAY_HINT} ({e})") from e
 
     if ray.is_initialized():
         yield ray
@@ -259,4 +267,4 @@ def _ray_map(work, items, setup, setup_args, teardown, name, workers, config, re
                     ray.kill(actor)
 
 
-__all__ = ["EXECUTORS", "Fanout", "FanoutError", "RayConfig", "fan_out", "ray_session"]
+__all__ = ["EXECUTORS", "RAY_HINT", "Fanout", "FanoutError", "RayConfig", "fan_out", "ray_session"]

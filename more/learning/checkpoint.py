@@ -44,11 +44,25 @@ def load_checkpoint(path: str | Path) -> dict:
         raise CheckpointError(f"{path}: cannot load checkpoint ({type(e).__name__}: {e})") from None
 
 
+class DeviceError(ValueError):
+    """A device setting this machine cannot honour; the message says what to change."""
+
+
 def resolve_device(device: str = "auto") -> torch.device:
-    """``auto``: CUDA when present, else the CPU; anything else as given."""
+    """The ``device`` setting (``auto``: CUDA when present, else the CPU; ``cpu``; ``cuda`` or
+    ``cuda:N``) as a torch device; ``DeviceError`` for ``cuda`` on a machine or a torch build without it."""
     if device == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    return torch.device(device)
+    try:
+        dev = torch.device(device)
+    except RuntimeError as e:
+        raise DeviceError(f"device={device!r}: not a device (auto | cpu | cuda | cuda:N): {e}") from None
+    if dev.type == "cuda" and not torch.cuda.is_available():
+        build = f"torch {torch.__version__}, " + ("built without CUDA" if torch.version.cuda is None
+                                                  else f"CUDA {torch.version.cuda}, no GPU visible")
+        raise DeviceError(f"device={device!r} but this machine has no usable CUDA device ({build}); use "
+                          "device=auto or cpu, or install a CUDA build: make setup TORCH_INDEX=<a PyTorch CUDA index>")
+    return dev
 
 
 def save_trained(out: Path, model: nn.Module, name: str, kwargs: dict) -> None:
@@ -129,11 +143,13 @@ class Run:
 def open_run(model: nn.Module, cfg: Any, out: Path) -> Run:
     """The optimiser (``cfg.optimizer``, ``lr``, ``weight_decay``, ``momentum``) over the trainable
     parameters, cosine annealing from ``lr`` to ``lr_min`` over ``cfg.epochs``, and ``out/checkpoint.pt``
-    (resumed when present; another config's checkpoint is a ``CheckpointError``)."""
+    (resumed when present; another config's checkpoint is a ``CheckpointError``). ``cfg.device`` is
+    not part of the config a checkpoint must match: a run may resume on another device."""
     opt = make_optimizer(cfg.optimizer, [p for p in model.parameters() if p.requires_grad], cfg.lr,
                          cfg.weight_decay, cfg.momentum)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs, eta_min=cfg.lr_min)
-    path, config_text = out / "checkpoint.pt", json.dumps(asdict(cfg), sort_keys=True)
+    settings = {k: v for k, v in asdict(cfg).items() if k != "device"}
+    path, config_text = out / "checkpoint.pt", json.dumps(settings, sort_keys=True)
     start, history = resume(path, config_text, model, opt, sched)
     return Run(model, opt, sched, path, config_text, start, history)
 

@@ -21,11 +21,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from more.robot.base import Robot
+from more.robot.base import Frame, Robot
 from more.robot.perception import Detection, PerceptionConfig, perceive, to_case, yaw_error
 from more.robot.sim_real import TrueObject
 from more.world.blocks import BlockShape
 from more.world.cases import Case
+from more.world.heightmap import PlacedBlock
 from more.world.observation import Observation
 from more.world.workspace import WORKSPACE, Workspace
 from more.world.world import ActionOutcome, Snapshot, World
@@ -78,6 +79,7 @@ class PerceivedScene:
 
     def __post_init__(self) -> None:
         self._detections: list[Detection] = []
+        self._frame: Frame | None = None
         self._stale = True
         self._step = 0
         self._name = ""
@@ -103,6 +105,16 @@ class PerceivedScene:
         self._sync()
         return self.belief.snapshot()
 
+    def placed_blocks(self) -> list[PlacedBlock]:
+        """The believed blocks at their estimated poses (what the recording's 3-D view shows)."""
+        self._sync()
+        return self.belief.placed_blocks()
+
+    @property
+    def last_frame(self) -> Frame | None:
+        """The camera frame of the latest perception (None before the first)."""
+        return self._frame
+
     def outside(self) -> tuple[int, ...]:
         """``(0,)`` when the target is no longer seen on the table, else ``()``."""
         return () if self._target_seen() else (self.target_index,)
@@ -124,7 +136,8 @@ class PerceivedScene:
 
     # --- perception -------------------------------------------------------------------------------
     def _perceive(self) -> None:
-        self._detections = perceive(self.robot.observe(), self.perception, self.workspace)
+        self._frame = self.robot.observe()
+        self._detections = perceive(self._frame, self.perception, self.workspace)
         self._stale = True
         if self.truth is not None:
             self.rows += score(self._detections, self.truth(), self._step)

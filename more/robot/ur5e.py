@@ -26,6 +26,7 @@ Real arm: ``robot.dry_run=false robot.host=<ip> robot.calibration=<file>``.
 
 from __future__ import annotations
 
+import logging
 import math
 import socket
 import time
@@ -45,6 +46,7 @@ if TYPE_CHECKING:
 
 MAX_JOINT_SPEED, MAX_JOINT_ACCELERATION = 1.05, 1.4  # rad/s, rad/s^2: joint paths are not box-checked
 INSTALL_HINT = "the real UR5e backend needs ur_rtde and pyrealsense2: pip install -e '.[robot]'"
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -125,7 +127,7 @@ class UR5eRobot:
         """Record (and echo) one command, then, on a real arm, run ``_real_<name>``."""
         cmd = Command(name, tuple(args))
         self.commands.append(cmd)
-        if self.echo:
+        if self.echo:  # the asked-for command trace: stdout, whatever logging is configured
             print(f"[ur5e{' dry-run' if self.dry_run else ''}] {cmd}")
         return None if self.dry_run else getattr(self, f"_real_{name}")(*args)
 
@@ -173,7 +175,7 @@ class UR5eRobot:
     def reset(self, case: Case, seed: int) -> None:
         """Go home, then have the operator lay out ``case`` (``seed`` unused: reality brings its own noise)."""
         self.home()
-        if not self.dry_run:
+        if not self.dry_run:  # the operator's instructions (stdout, before input()), not logs
             for i, o in enumerate(case.objects):
                 print(f"  {o.shape:12s} rgb {o.rgb} x={o.position[0]:.3f} y={o.position[1]:.3f} "
                       f"yaw={math.degrees(o.euler[2]):.1f} deg{'  <- target' if i == case.target_index else ''}")
@@ -228,7 +230,7 @@ class UR5eRobot:
         if held:  # nothing to drop otherwise
             self._send("move_j", self.drop_joints, self.joint_speed, self.joint_acceleration)
             if not self._holding():
-                print("[ur5e] warning: the object fell between the lift and the drop pose")
+                log.warning("the object fell between the lift and the drop pose")
         self._send("gripper_move", 0, self.gripper_slow, self.gripper_force)
         self.home()
         return held
@@ -250,7 +252,7 @@ class UR5eRobot:
 
     # --- real hardware (reached only when dry_run is False) ------------------------------------------------
     def _real_prompt(self, text: str) -> None:
-        print(text)
+        print(text)  # to the operator, like input()'s prompt
         if self.confirm:
             input("Place the blocks, clear the workspace, then press Enter ")
 
@@ -342,7 +344,7 @@ class UR5eRobot:
             try:  # release every part even if another is already gone
                 stop()
             except Exception as e:  # noqa: BLE001
-                print(f"[ur5e] close: {e}")
+                log.warning("closing the UR5e connection: %s", e)
 
 
 __all__ = ["UR5eRobot", "Command"]

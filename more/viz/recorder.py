@@ -5,12 +5,18 @@ Open a file with ``rerun FILE.rrd`` (``.venv/bin/rerun``); check it with ``rerun
 Entity tree (defaults; every method takes its own ``path``)::
 
     episode/obs/color            JPEG colour image                    (log_observation)
-    episode/obs/height           DepthImage, metres (meter=1.0)
+    episode/obs/height           DepthImage, metres (meter=1.0), viridis over HEIGHT_RANGE
     episode/obs/seg              SegmentationImage of Observation.seg  (AnnotationContext at episode/obs)
     episode/obs/target           SegmentationImage of the target mask only
     episode/obs/actions/push     Arrows2D                               (log_push)
     episode/obs/actions/grasp    LineStrips2D of the two pad footprints  (log_grasp)
     episode/scalars/<name>       Scalars                                (log_scalars)
+    world                        ViewCoordinates (z up), static         (log_blocks: the 3-D view)
+    world/table, world/workspace the table slab and the workspace outline, static
+    world/blocks/<label>         Mesh3D of the block's prism (static, object frame) + Transform3D pose
+    world/actions/push           Arrows3D at the pads' height             (log_push_path)
+    world/actions/grasp{,/pads}  LineStrips3D tip path + Boxes3D pads     (log_grasp_path)
+    world/camera{,/image}        Transform3D + Pinhole + Image of a robot frame (log_camera)
     search/tree/{links,nodes}    node-link diagram of a search tree     (log_tree_nodes)
     search/state/{color,actions} the tree's root state and its expanded actions
 
@@ -49,11 +55,18 @@ from more.viz.drawing import (
     label_color,
     rc_to_xy,
 )
+from more.viz.scene3d import grasp_path, pad_boxes, prism_mesh, push_path, table_box, workspace_outline
 from more.viz.telemetry import import_rerun
 from more.viz.tree_layout import draw_tree, layout_tree
 
 if TYPE_CHECKING:
+    from more.robot.base import Frame
+    from more.world.heightmap import PlacedBlock
     from more.world.observation import Observation
+    from more.world.workspace import Workspace
+
+HEIGHT_RANGE = (0.0, 0.06)
+"""Metres above the table the height images' colormap spans: the table to just above a block (0.045 m)."""
 
 
 class _ClosesOnExit:
@@ -96,6 +109,7 @@ class NullRecorder(_ClosesOnExit):
         """Takes whatever the ``Recorder`` method of the same name takes, and does nothing."""
 
     log_observation = log_push = log_grasp = log_scalars = log_text = log_tree_nodes = clear = _ignore
+    log_blocks = log_push_path = log_grasp_path = log_camera = _ignore
 
 
 class Recorder(_ClosesOnExit):
@@ -107,6 +121,8 @@ class Recorder(_ClosesOnExit):
         blueprint: True = :func:`default_blueprint`, False/None = none, or a ``rrb.Blueprint``;
             stored in the file as its default blueprint.
         recording_id: optional rerun recording id (e.g. the case name and seed), else random.
+        live: also stream to a running viewer at this gRPC URL (``rerun+http://127.0.0.1:9876/proxy``,
+            ``more.viz.view.live_url``) as the rows are logged; the file is written all the same.
 
     Use as a context manager or call :meth:`close`, which flushes and writes the file's footer.
     Log the observation of a step before the action chosen from it: ``log_observation`` clears the
@@ -121,6 +137,7 @@ class Recorder(_ClosesOnExit):
         application_id: str = "more",
         blueprint: Any = True,
         recording_id: str | None = None,
+        live: str | None = None,
     ) -> None:
         rr = import_rerun()
         self._rr = rr
@@ -131,8 +148,12 @@ class Recorder(_ClosesOnExit):
         elif blueprint is False:
             blueprint = None
         self.rec = rr.RecordingStream(application_id, recording_id=recording_id)
-        self.rec.save(self.path, default_blueprint=blueprint)
+        if live:  # a file sink and a viewer's gRPC sink, both getting every row
+            self.rec.set_sinks(rr.FileSink(str(self.path)), rr.GrpcSink(live), default_blueprint=blueprint)
+        else:
+            self.rec.save(self.path, default_blueprint=blueprint)
         self._closed = False
+        self._meshes: dict[int, tuple[str, tuple[int, int, int]]] = {}  # label -> (shape, colour) logged
 
     # --- lifecycle ------------------------------------------------------------------------------------
     def flush(self) -> None:
@@ -191,7 +212,8 @@ class Recorder(_ClosesOnExit):
         self.rec.log(path, rr.AnnotationContext(infos))
         self.rec.log(f"{path}/color", self._color_image(np.asarray(obs.color), jpeg_quality))
         height = np.asarray(obs.height, dtype=np.float32)
-        self.rec.log(f"{path}/height", rr.DepthImage(height, meter=1.0, draw_order=0.0))
+        self.rec.log(f"{path}/height", rr.DepthImage(height, meter=1.0, colormap="viridis", depth_range=HEIGHT_RANGE,
+                                                     draw_order=0.0))
         self.rec.log(f"{path}/seg", rr.SegmentationImage(seg16, opacity=1.0, draw_order=1.0))
         target_img = np.where(seg16 == target, np.uint16(target), np.uint16(0)).astype(np.uint16)
         self.rec.log(f"{path}/target", rr.SegmentationImage(target_img, opacity=0.45, draw_order=2.0))
@@ -318,6 +340,114 @@ class Recorder(_ClosesOnExit):
         """Clear ``path`` (and its children when ``recursive``) from ``step`` on."""
         self._at(timeline, step, extra_times)
         self.rec.log(path, self._rr.Clear(recursive=recursive))
+
+    # --- 3-D ------------------------------------------------------------------------------------------
+    def log_blocks(
+        self,
+        blocks: Sequence[PlacedBlock],
+        step: int,
+        timeline: str = "episode",
+        path: str = "world",
+        *,
+        workspace: Workspace | None = None,
+        clear_actions: bool = True,
+        extra_times: Mapping[str, int] | None = None,
+    ) -> None:
+        """The blocks at their poses in the 3-D view: each label's prism mesh once, static, in its
+        object frame (again only if the label's shape or colour changes, e.g. the next case in the same
+        file), and its pose at ``step`` as the entity's transform. The first call also logs, static,
+        the world's axes (z up), the table slab and the workspace outline. ``clear_actions`` clears
+        ``path/actions`` at this step (log the state before the action taken from it)."""
+        rr = self._rr
+        if not self._meshes:
+            from more.world.workspace import WORKSPACE  # noqa: PLC0415 -- the default workspace
+
+            ws = workspace or WORKSPACE
+            centre, half = table_box(ws)
+            self.rec.log(path, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            self.rec.log(f"{path}/table", rr.Boxes3D(centers=[centre], half_sizes=[half], colors=[(150, 150, 150)],
+                                                     fill_mode="solid"), static=True)
+            self.rec.log(f"{path}/workspace", rr.LineStrips3D([workspace_outline(ws)], colors=[(60, 60, 60)],
+                                                              radii=0.001), static=True)
+        for b in blocks:
+            key = (b.shape.name, tuple(int(c) for c in b.rgb))
+            entity = f"{path}/blocks/{int(b.label)}"
+            if self._meshes.get(int(b.label)) != key:
+                vertices, triangles = prism_mesh(b.shape)
+                self.rec.log(entity, rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
+                                               albedo_factor=(*key[1], 255)), static=True)
+                self._meshes[int(b.label)] = key
+        self._at(timeline, step, extra_times)
+        for b in blocks:
+            self.rec.log(f"{path}/blocks/{int(b.label)}",
+                         rr.Transform3D(translation=np.asarray(b.position, float), mat3x3=np.asarray(b.rotation)))
+        if clear_actions:
+            self.rec.log(f"{path}/actions", rr.Clear(recursive=True))
+
+    def log_push_path(
+        self,
+        start_xy: Sequence[float],
+        end_xy: Sequence[float],
+        z: float,
+        step: int,
+        timeline: str = "episode",
+        path: str = "world/actions/push",
+        color: Sequence[int] = PUSH_COLOR,
+        *,
+        extra_times: Mapping[str, int] | None = None,
+    ) -> None:
+        """A push in the 3-D view: an arrow from ``start_xy`` to ``end_xy`` (metres, world) at the pads'
+        height ``z``."""
+        rr = self._rr
+        self._at(timeline, step, extra_times)
+        origin, vector = push_path(np.asarray(start_xy), np.asarray(end_xy), z)
+        self.rec.log(path, rr.Arrows3D(origins=[origin], vectors=[vector], colors=[tuple(color)], radii=0.003))
+
+    def log_grasp_path(
+        self,
+        xy: Sequence[float],
+        angle_rad: float,
+        bottom_z: float,
+        top_z: float,
+        step: int,
+        success: bool | None = None,
+        timeline: str = "episode",
+        path: str = "world/actions/grasp",
+        *,
+        extra_times: Mapping[str, int] | None = None,
+    ) -> None:
+        """A top-down grasp in the 3-D view: the tip's path down to ``bottom_z`` and up to ``top_z``
+        (metres, world) and the two open pads at the bottom, across the closing axis of image-plane
+        angle ``angle_rad`` (``World.grasp``); coloured as ``log_grasp``."""
+        rr = self._rr
+        self._at(timeline, step, extra_times)
+        color = GRASP_COLORS[None if success is None else bool(success)]
+        self.rec.log(path, rr.LineStrips3D([grasp_path(xy, bottom_z, top_z)], colors=[color], radii=0.002))
+        centres, half, yaw = pad_boxes(xy, angle_rad, bottom_z)
+        turn = rr.RotationAxisAngle(axis=(0.0, 0.0, 1.0), radians=float(yaw))
+        self.rec.log(f"{path}/pads", rr.Boxes3D(centers=centres, half_sizes=half, rotations=[turn, turn],
+                                                colors=[color], fill_mode="solid"))
+
+    def log_camera(
+        self,
+        frame: Frame,
+        step: int,
+        timeline: str = "episode",
+        path: str = "world/camera",
+        *,
+        image_plane_m: float = 0.1,
+        extra_times: Mapping[str, int] | None = None,
+    ) -> None:
+        """A robot camera frame in the 3-D view: the camera at its (calibrated) pose
+        ``frame.world_from_camera`` as a pinhole of ``frame.intrinsics`` (x right, y down, z forward)
+        with the colour image on its image plane, drawn ``image_plane_m`` metres in front of it."""
+        rr = self._rr
+        self._at(timeline, step, extra_times)
+        pose, k = np.asarray(frame.world_from_camera, float), frame.intrinsics
+        self.rec.log(path, rr.Transform3D(translation=pose[:3, 3], mat3x3=pose[:3, :3]))
+        self.rec.log(path, rr.Pinhole(image_from_camera=k.K, resolution=(k.width, k.height),
+                                      camera_xyz=rr.ViewCoordinates.RDF, image_plane_distance=image_plane_m))
+        self.rec.log(f"{path}/image", self._color_image(np.asarray(frame.rgb), 90))
 
     # --- search ---------------------------------------------------------------------------------------
     def log_tree_nodes(

@@ -20,7 +20,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from more.learning.checkpoint import open_run, save_trained, start_run
+from more.learning.checkpoint import open_run, resolve_device, save_trained, start_run
 from more.learning.gpn.data import KIND_EXECUTED, iter_shards
 from more.learning.gpn.net import build_gpn, gpn_input
 from more.world.grasp import N_ORIENTATIONS
@@ -34,7 +34,8 @@ class TrainConfig:
     20,000 online iterations -- far too slow from scratch on a CPU in minutes, so Adam is the
     default); lr, weight_decay, momentum; cosine annealing of the lr to ``lr_min`` over the epochs;
     val_every: every k-th scene is held out; augment: random 90-degree rotations and flips with the
-    orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default).
+    orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default);
+    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda``; the checkpoints load on any device.
     Training runs in channels_last (27 % faster here); with torch 2.13's oneDNN a GPNFast narrower
     than width 12 crashes in that layout's backward pass, so keep width >= 12."""
 
@@ -52,6 +53,7 @@ class TrainConfig:
     beta: float = 1.0
     seed: int = 0
     threads: int = 0
+    device: str = "auto"
 
 
 @dataclass
@@ -104,16 +106,17 @@ def auc(scores: np.ndarray, labels: np.ndarray) -> float:
 
 def _loss(model: nn.Module, batch: list[tuple[torch.Tensor, np.ndarray, np.ndarray, np.ndarray]],
           beta: float) -> tuple[torch.Tensor, list[torch.Tensor]]:
-    x = torch.stack([b[0] for b in batch]).contiguous(memory_format=torch.channels_last)
+    device = next(model.parameters()).device
+    x = torch.stack([b[0] for b in batch]).to(device).contiguous(memory_format=torch.channels_last)
     out = model(x)
     preds, total, wsum = [], 0.0, 0.0
     for k, (_, idx, label, weight) in enumerate(batch):
         p = out[k, idx[:, 0], idx[:, 1], idx[:, 2]]
-        w = torch.from_numpy(weight)
-        total = total + (nn.functional.smooth_l1_loss(p, torch.from_numpy(label), reduction="none", beta=beta)
-                         * w).sum()
+        w = torch.from_numpy(weight).to(device)
+        total = total + (nn.functional.smooth_l1_loss(p, torch.from_numpy(label).to(device), reduction="none",
+                                                      beta=beta) * w).sum()
         wsum += float(weight.sum())
-        preds.append(p.detach())
+        preds.append(p.detach().cpu())
     return total / max(wsum, 1e-9), preds
 
 
@@ -127,7 +130,7 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
     if not train_set or not val_set:
         raise ValueError(f"{data}: {len(scenes)} scenes give no training or no validation scene")
     kwargs = dict(cfg.model_kwargs or {})
-    model = build_gpn(cfg.model, **kwargs).to(memory_format=torch.channels_last)
+    model = build_gpn(cfg.model, **kwargs).to(resolve_device(cfg.device)).to(memory_format=torch.channels_last)
     run = open_run(model, cfg, out)
     opt, sched, start, history = run.opt, run.sched, run.start, run.history
     rng = np.random.default_rng([cfg.seed, start])

@@ -40,6 +40,7 @@ from more.learning.checkpoint import (
     load_checkpoint,
     mismatch,
     open_run,
+    resolve_device,
     save_trained,
     start_run,
 )
@@ -72,7 +73,9 @@ class PPNTrainConfig:
     channels_last: train in that memory format (~1.5x faster here). With torch 2.13's oneDNN some
     narrow channels_last nets crash (SIGSEGV) in the backward pass of odd-sized batches (measured:
     the old rotated-input CPU net at width 12 and input 160; width 16 ran every size tried, 1-9,
-    27, 28); set it False if a custom model dies that way."""
+    27, 28); set it False if a custom model dies that way;
+    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda`` (``resolve_device``); the checkpoints
+    are loadable on any device."""
 
     model: str = "ppn_state"
     model_kwargs: dict | None = None
@@ -92,6 +95,7 @@ class PPNTrainConfig:
     seed: int = 0
     threads: int = 0
     channels_last: bool = True
+    device: str = "auto"
 
 
 @dataclass
@@ -198,6 +202,10 @@ class StateLabels:
     target: torch.Tensor
     weight: torch.Tensor
 
+    def to(self, device: torch.device) -> StateLabels:
+        """These labels on ``device``."""
+        return StateLabels(*(t.to(device) for t in (self.index, self.degrees, self.target, self.weight)))
+
 
 def state_loss(coarse: torch.Tensor, labels: StateLabels, beta: float) -> torch.Tensor:
     """The weighted SmoothL1 of ``weighted_loss`` for a per-state network: each record's map is its
@@ -270,15 +278,16 @@ def agreement(model: nn.Module, data: PushData, rows: np.ndarray, ks: tuple[int,
 @torch.no_grad()
 def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: float, batch_size: int = 32) -> float:
     model.eval()
+    device = next(model.parameters()).device
     total = 0.0
     if model.frame == "state":
         groups = data.nodes(rows)
         for b in range(0, len(groups), 4):
             x, labels = data.node_batch(groups[b:b + 4], model.input_size)
-            total += float(state_loss(model(x), labels, beta)) * len(labels.index)
+            total += float(state_loss(model(x.to(device)), labels.to(device), beta)) * len(labels.index)
         return total / max(len(rows), 1)
     for b in range(0, len(rows), batch_size):
-        x, t, w = data.batch(rows[b:b + batch_size], model.input_size)
+        x, t, w = (v.to(device) for v in data.batch(rows[b:b + batch_size], model.input_size))
         total += float(weighted_loss(model(x), t, w, beta)) * len(x)
     return total / max(len(rows), 1)
 
@@ -287,6 +296,7 @@ def _epoch(model: nn.Module, data: PushData, rows: np.ndarray, cfg: PPNTrainConf
            rng: np.random.Generator) -> Iterator[torch.Tensor]:
     """One epoch's batch losses in a random order: tree nodes for a per-state network (each under a
     random symmetry with ``mirror``), records for a push-frame one (half flipped with ``mirror``)."""
+    device = next(model.parameters()).device
     if model.frame == "state":
         groups = data.nodes(rows)
         groups = [groups[i] for i in rng.permutation(len(groups))]
@@ -294,13 +304,13 @@ def _epoch(model: nn.Module, data: PushData, rows: np.ndarray, cfg: PPNTrainConf
             chunk = groups[b:b + cfg.node_batch]
             moves = [(int(rng.integers(4)), bool(rng.integers(2))) for _ in chunk] if cfg.mirror else None
             x, labels = data.node_batch(chunk, model.input_size, moves)
-            yield state_loss(model(x), labels, cfg.beta)
+            yield state_loss(model(x.to(device)), labels.to(device), cfg.beta)
         return
     order = rows[rng.permutation(len(rows))]
     for b in range(0, len(order), cfg.batch_size):
         batch = order[b:b + cfg.batch_size]
         mirror = rng.random(len(batch)) < 0.5 if cfg.mirror else None
-        x, t, w = data.batch(batch, model.input_size, mirror)
+        x, t, w = (v.to(device) for v in data.batch(batch, model.input_size, mirror))
         yield weighted_loss(model(x), t, w, cfg.beta)
 
 
@@ -324,6 +334,7 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
             model.load_state_dict(load_checkpoint(cfg.init))
         except RuntimeError as e:  # another architecture
             raise CheckpointError(f"{cfg.init}: does not fit {cfg.model} {kwargs} ({mismatch(e)})") from None
+    model = model.to(resolve_device(cfg.device))
     if cfg.channels_last:
         model = model.to(memory_format=torch.channels_last)
     run = open_run(model, cfg, out)
