@@ -133,6 +133,7 @@ def test_dead_local_worker_names_the_item_and_errors_surface():
             list(fan_out(work, [0, 1], setup, ("not an int", "extra"), workers=2))
 
 
+@pytest.mark.slow  # starts a local Ray instance: 10-60 s
 def test_dead_ray_actor_names_the_item():
     pytest.importorskip("ray")
     from ray import cloudpickle  # noqa: PLC0415 -- Ray's own copy pickles what it sends

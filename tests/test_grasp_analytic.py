@@ -92,6 +92,7 @@ def _calibration_cases():
             yield case.switch_target(k) if k else case
 
 
+@pytest.mark.slow  # executes every accepted grasp in PyBullet: ~30 s
 def test_accepted_grasps_succeed_in_simulation(world):
     grasp = AnalyticGrasp()
     outcomes = []

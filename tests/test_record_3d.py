@@ -157,8 +157,13 @@ def test_live_recording_streams_to_a_running_viewer(tmp_path):
             time.sleep(0.1)
     finally:
         stop_viewer(server)  # the rerun script and the viewer binary it started
-    with socket.socket() as s:  # the viewer binary is gone too, not only the script that started it
-        assert s.connect_ex(("127.0.0.1", port)) != 0
+    for _ in range(100):  # the viewer binary goes too (SIGTERM to its group), not only the script that started it
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) != 0:
+                break
+        time.sleep(0.1)
+    else:
+        pytest.fail(f"a viewer still listens on port {port} after stop_viewer")
     for path in (received, written):  # the viewer got the rows and the file has them all the same
         assert columns(chunks(path), "episode/scalars/q")["Scalars:scalars"] == [[0.25]], path
         assert columns(chunks(path), "episode/text/note"), path
