@@ -15,6 +15,7 @@ import pytest
 
 from more.robot.base import Frame, Intrinsics
 from more.viz import Recorder
+from more.viz.recorder import PUSH_ARROW_Z
 from more.viz.scene3d import pad_boxes, prism_mesh
 from more.viz.view import live_url, start_viewer, stop_viewer
 from more.world.blocks import SHAPES
@@ -108,8 +109,10 @@ def test_table_workspace_and_axes_are_static(scene):
 def test_push_grasp_and_camera_are_drawn_in_3d(scene):
     cs, _ = scene
     push = columns(cs, "world/actions/push")
-    np.testing.assert_allclose(push["Arrows3D:origins"][0][0], [0.45, 0.0, 0.01])
+    np.testing.assert_allclose(push["Arrows3D:origins"][0][0], [0.45, 0.0, PUSH_ARROW_Z])  # above the blocks
     np.testing.assert_allclose(push["Arrows3D:vectors"][0][0], [0.1, 0.0, 0.0], atol=1e-9)
+    pads = columns(cs, "world/actions/push/pads")["LineStrips3D:strips"][0][0]
+    np.testing.assert_allclose(pads, [[0.45, 0.0, 0.01], [0.55, 0.0, 0.01]], atol=1e-9)  # at the pads' height
     strip = columns(cs, "world/actions/grasp")["LineStrips3D:strips"][0][0]
     assert [p[2] for p in strip] == pytest.approx([0.2, 0.005, 0.2])
     assert len(columns(cs, "world/actions/grasp/pads")["Boxes3D:centers"][0]) == 2

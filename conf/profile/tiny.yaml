@@ -22,7 +22,7 @@ grasp:                  # a 3-scene GPN scores nothing above 0.8: the analytic e
   planning: analytic
 evaluate:
   budgets: [3, 6]
-  limit: 2
+  limit: 1             # one case per suite: every stage runs, on the least work
 ablate:
   fractions: [0.5]
   budgets: [3]

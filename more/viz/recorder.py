@@ -14,7 +14,7 @@ Entity tree (defaults; every method takes its own ``path``)::
     world                        ViewCoordinates (z up), static         (log_blocks: the 3-D view)
     world/table, world/workspace the table slab and the workspace outline, static
     world/blocks/<label>         Mesh3D of the block's prism (static, object frame) + Transform3D pose
-    world/actions/push           Arrows3D at the pads' height             (log_push_path)
+    world/actions/push           Arrows3D above the blocks, /pads the pads' path (log_push_path)
     world/actions/grasp{,/pads}  LineStrips3D tip path + Boxes3D pads     (log_grasp_path)
     world/camera{,/image}        Transform3D + Pinhole + Image of a robot frame (log_camera)
     search/tree/{links,nodes}    node-link diagram of a search tree     (log_tree_nodes)
@@ -67,6 +67,8 @@ if TYPE_CHECKING:
 
 HEIGHT_RANGE = (0.0, 0.06)
 """Metres above the table the height images' colormap spans: the table to just above a block (0.045 m)."""
+PUSH_ARROW_Z = 0.07
+"""Metres above the table a push's 3-D arrow is drawn: above the tallest block (0.045 m), so it shows."""
 
 
 class _ClosesOnExit:
@@ -396,12 +398,16 @@ class Recorder(_ClosesOnExit):
         *,
         extra_times: Mapping[str, int] | None = None,
     ) -> None:
-        """A push in the 3-D view: an arrow from ``start_xy`` to ``end_xy`` (metres, world) at the pads'
-        height ``z``."""
+        """A push in the 3-D view from ``start_xy`` to ``end_xy`` (metres, world): an arrow drawn at
+        ``PUSH_ARROW_Z``, above the blocks (at the pads' height ``z`` the blocks hide it), and the pads'
+        own path as a thin line at ``z`` under ``<path>/pads``."""
         rr = self._rr
         self._at(timeline, step, extra_times)
-        origin, vector = push_path(np.asarray(start_xy), np.asarray(end_xy), z)
+        start, end = np.asarray(start_xy), np.asarray(end_xy)
+        origin, vector = push_path(start, end, max(z, PUSH_ARROW_Z))
         self.rec.log(path, rr.Arrows3D(origins=[origin], vectors=[vector], colors=[tuple(color)], radii=0.003))
+        pads, along = push_path(start, end, z)
+        self.rec.log(f"{path}/pads", rr.LineStrips3D([[pads, pads + along]], colors=[tuple(color)], radii=0.001))
 
     def log_grasp_path(
         self,
