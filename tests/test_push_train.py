@@ -16,7 +16,7 @@ from torch import nn
 
 from more.evaluation.collect import Collector, collect, shard_specs
 from more.evaluation.episode import EpisodeConfig
-from more.learning.checkpoint import CheckpointError
+from more.learning.checkpoint import CheckpointError, start_run
 from more.learning.ppn.labels import PushGeometry
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import PPNPrior, load_model, score_pushes
@@ -114,6 +114,15 @@ def test_agreement_counts_roots_where_the_top_ranked_push_is_mctss_best(data):
     assert 0 < got["random_top1"] < got["random_top3"] <= 1
 
 
+def test_a_training_run_uses_deterministic_algorithms(tmp_path):
+    """The backward of indexing with repeated indices (the per-state PPN's read-out) accumulates in
+    thread order on a CPU unless torch's deterministic algorithms are on: two runs of one config then
+    drift apart (measured on the default profile's data). start_run turns them on."""
+    torch.use_deterministic_algorithms(False)
+    start_run(tmp_path / "run", threads=0, seed=0)
+    assert torch.are_deterministic_algorithms_enabled()
+
+
 def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
     straight = train(data, tmp_path / "straight", cfg(epochs=2), progress=False)
     sliced = tmp_path / "sliced"
@@ -126,8 +135,8 @@ def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
         {k: v for k, v in straight.items() if k != "seconds"})
     a = torch.load(tmp_path / "straight" / "model.pt", weights_only=True)
     b = torch.load(sliced / "model.pt", weights_only=True)
-    for k in a:
-        torch.testing.assert_close(a[k], b[k], rtol=0, atol=1e-6)
+    for k in a:  # bit for bit: training runs with deterministic algorithms (start_run)
+        assert torch.equal(a[k], b[k]), k
     metrics = pd.read_csv(sliced / "metrics.csv")
     assert list(metrics["epoch"]) == [1, 2] and {"val_loss", "val_top1", "val_top3", "random_top3"} <= set(metrics)
     assert straight["val_records"] > 0 and straight["train_records"] > 0

@@ -27,11 +27,16 @@ def atomic_save(obj: object, path: Path) -> None:
 
 
 def start_run(out: str | Path, threads: int, seed: int) -> Path:
-    """The output folder (created), torch's thread count (0: torch's default) and seed of a training run."""
+    """The output folder (created), torch's thread count (0: torch's default), deterministic algorithms
+    and the seed of a training run."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if threads:
         torch.set_num_threads(threads)
+    # Without it a CPU training is not repeatable: the backward of indexing with repeated indices (the
+    # per-state PPN reads many children at one start pixel) accumulates in thread order, so two runs
+    # of one config drifted apart (3e-8 after 15 steps, another top-3 agreement after 6 epochs).
+    torch.use_deterministic_algorithms(True, warn_only=True)
     torch.manual_seed(seed)
     return out
 
