@@ -140,6 +140,22 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+def _rows_so_far(path: Path) -> dict:
+    """The scalar and text rows `path` holds now; empty while the server has not flushed them.
+
+    The server writes its file as messages arrive, so a read can meet a frame cut off at the
+    file's current end: that is "not yet", not a failure.
+    """
+    if not path.exists():
+        return {}
+    try:
+        cs = chunks(path)
+    except RuntimeError:
+        return {}
+    q, note = columns(cs, "episode/scalars/q"), columns(cs, "episode/text/note")
+    return {"q": q["Scalars:scalars"], "note": note} if q and note else {}
+
+
 def test_live_recording_streams_to_a_running_viewer(tmp_path):
     if not RERUN.exists():
         pytest.skip(f"no rerun executable at {RERUN}")
@@ -154,8 +170,10 @@ def test_live_recording_streams_to_a_running_viewer(tmp_path):
         with Recorder(written, live=live_url(port)) as rec:
             rec.log_scalars(0, q=0.25)
             rec.log_text("episode/text/note", "live", 0)
+        got: dict = {}
         for _ in range(100):  # the server writes what it got
-            if received.exists() and columns(chunks(received), "episode/scalars/q"):
+            got = _rows_so_far(received)
+            if got:
                 break
             time.sleep(0.1)
     finally:
@@ -167,6 +185,7 @@ def test_live_recording_streams_to_a_running_viewer(tmp_path):
         time.sleep(0.1)
     else:
         pytest.fail(f"a viewer still listens on port {port} after stop_viewer")
-    for path in (received, written):  # the viewer got the rows and the file has them all the same
-        assert columns(chunks(path), "episode/scalars/q")["Scalars:scalars"] == [[0.25]], path
-        assert columns(chunks(path), "episode/text/note"), path
+    assert got.get("q") == [[0.25]], f"the viewer saved {got} to {received}"  # read while it ran
+    # the file written beside the stream has the same rows
+    assert columns(chunks(written), "episode/scalars/q")["Scalars:scalars"] == [[0.25]]
+    assert columns(chunks(written), "episode/text/note")
