@@ -1,6 +1,9 @@
 # Two commands set everything up on a fresh machine: `make demo` and `make test`.
 VENV   := .venv
 PY     := $(VENV)/bin/python
+# Two steps: CORE is what the pipeline and the viewer need (`make demo`); STAMP adds the extras the
+# tests, the linter and the screenshot use (`make setup`, `make test`): ~15 s the demo need not wait for.
+CORE   := $(VENV)/.installed-core
 STAMP  := $(VENV)/.installed
 # torch goes in first, from TORCH_INDEX when it is set: resolving the project afterwards finds it
 # satisfied instead of pulling a multi-GB CUDA build. CPU: TORCH_INDEX=https://download.pytorch.org/whl/cpu
@@ -22,24 +25,28 @@ export PYTHONUNBUFFERED := 1
 
 .PHONY: setup demo full test test-all bench lint view view-web screenshot readme constraints clean
 
-$(STAMP): pyproject.toml constraints.txt
+$(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
 	$(PY) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 is needed (pybullet 3.2.7 has no wheels for {sys.version.split()[0]}): make clean, then run with python3.11 on PATH"'
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
+	$(PY) -m pip install --quiet -c constraints.txt -e .
+	touch $(CORE)
+
+$(STAMP): $(CORE)
 	$(PY) -m pip install --quiet -c constraints.txt -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 setup: $(STAMP)
 
-demo: setup
+demo: $(CORE)
 	$(VENV)/bin/dvc repro
 
 # The full profile (5 trials per case everywhere) as a DVC run of the committed HEAD in a worktree of
 # its own, sharing this project's DVC cache (the stages it has in common with the default profile
 # are restored, not rerun); its report lands in reports/full. The workspace here is left as it is.
 FULL := runs/full-profile
-full: setup
+full: $(CORE)
 	rm -rf $(FULL) && git worktree prune
 	git worktree add --detach $(FULL) HEAD
 	cd $(FULL) && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
@@ -52,7 +59,7 @@ test: setup
 test-all: setup
 	$(PY) -m pytest -q
 
-bench: setup
+bench: $(CORE)
 	$(PY) -m more.bench
 
 lint: setup
@@ -62,10 +69,10 @@ lint: setup
 # (web viewer on 127.0.0.1; on a remote box: ssh -N -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 <host>).
 # `make view RRD=` starts an empty viewer that shows `record=live` runs as they search.
 RRD ?= runs/demo/more/episode-000.rrd
-view: setup
+view: $(CORE)
 	$(PY) -m more.viz.view $(RRD)
 
-view-web: setup
+view-web: $(CORE)
 	$(PY) -m more.viz.view --web --web-port $(WEB_PORT) --grpc-port $(GRPC_PORT) $(RRD)
 
 # The README's screenshot of a MORE search (headless chromium + playwright): docs/screenshot.png
@@ -73,7 +80,7 @@ screenshot: setup
 	$(PY) -m reports.screenshot $(RRD) docs/screenshot.png
 
 # The README's result tables from the report `dvc repro` wrote (reports/readme.py)
-readme: setup
+readme: $(CORE)
 	$(PY) -m reports.readme
 
 # Record the tested set after changing pyproject.toml's ranges (and running the tests)

@@ -355,6 +355,7 @@ stages:
         - >-
           python -m pipelines.train_ppn data=runs/push_data out=runs/ablate/data-${item}/stage1
           model=${train_ppn.model} train.epochs=${train_ppn.stage1_epochs} train.data_ratio=${item} device=${device}
+          train.validate_epochs=0
         - >-
           python -m pipelines.train_ppn train=ppn_stage2 data=runs/push_data out=runs/ablate/data-${item}/stage2
           model=${train_ppn.model} train.epochs=${train_ppn.stage2_epochs} train.data_ratio=${item}

@@ -34,8 +34,7 @@ ablate:
   - 0.25
   budgets:
   - 10
-  depths:
-  - 3
+  depths: []
   depth_budgets:
   - 10
   grasps:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from more.learning.checkpoint import CheckpointError, load_checkpoint
-from more.learning.gpn.data import CollectConfig, collect
+from more.learning.gpn.data import CollectConfig, collect, drop_scene
 from more.learning.gpn.evaluator import GPNGrasp
 from more.learning.gpn.train import TrainConfig, train
 
@@ -27,6 +27,20 @@ def data(tmp_path_factory, world):
     folder = tmp_path_factory.mktemp("grasp-data")
     collect(folder, 8, seed=2, config=CollectConfig(objects=6, trials=8), world=world, progress=False)
     return folder
+
+
+def test_tipped_drops_leave_some_blocks_off_their_base(world):
+    flat = CollectConfig(objects=6)
+    assert all(o.euler[:2] == (0.0, 0.0) for o in drop_scene(3, 7, flat).objects)
+    # the share drawn only when asked for: the untipped scenes (and the data made from them) stay as they were
+    assert drop_scene(3, 7, flat) == drop_scene(3, 7, CollectConfig(objects=6, tipped=0.0))
+    tipped = drop_scene(3, 7, CollectConfig(objects=6, tipped=1.0))
+    assert all(o.euler[:2] != (0.0, 0.0) for o in tipped.objects)
+    world.load(tipped)
+    world.settle()
+    ups = np.array([b.rotation[2, 2] for b in world.placed_blocks()])  # the block's own z seen from world z
+    assert (np.abs(ups) < 0.5).any(), ups  # at least one settled on a side face
+    assert not world.blown_up() and not world.outside()
 
 
 def cfg(**kw) -> TrainConfig:

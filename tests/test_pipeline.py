@@ -74,9 +74,12 @@ def test_every_stage_command_composes_with_its_config():
     commands = _stage_commands()
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
-                "ablate_train@0.25", "ablate_more@0.25-10", "ablate_depth@3-10", "demo@more", "real_eval@more-10",
+                "ablate_train@0.25", "ablate_more@0.25-10", "demo@more", "real_eval@more-10",
                 "real_eval@ppn-0", "lifelong@1", "lifelong_rounds"}
+    ablate = OmegaConf.load(ROOT / "params.yaml").ablate  # the default profile runs no depth ablation, tiny does
+    expected |= {f"ablate_depth@{d}-{b}" for d in ablate.depths for b in ablate.depth_budgets}
     assert expected <= set(commands)
+    assert not any(n.startswith("ablate_depth@") for n in commands) or ablate.depths
     composed = 0
     for name, cmds in commands.items():
         for cmd in cmds:

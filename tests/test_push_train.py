@@ -152,6 +152,24 @@ def test_resume_continues_exactly_and_reload_reproduces_outputs(data, tmp_path):
     assert got.shape == (len(pushes),) and (got >= 0).all() and (got <= 1.2).all()
 
 
+def test_validating_only_the_last_epoch_trains_the_same_network(data, tmp_path):
+    every = train(data, tmp_path / "every", cfg(epochs=3), progress=False)
+    last = train(data, tmp_path / "last", cfg(epochs=3, validate_epochs=0), progress=False)
+    a = torch.load(tmp_path / "every" / "model.pt", weights_only=True)
+    b = torch.load(tmp_path / "last" / "model.pt", weights_only=True)
+    for k in a:  # validation runs in eval mode without gradients: it moves no weight and no BN statistic
+        assert torch.equal(a[k], b[k]), k
+    assert {k: v for k, v in last.items() if k != "seconds"} == pytest.approx(
+        {k: v for k, v in every.items() if k != "seconds"})
+    rows = pd.read_csv(tmp_path / "last" / "metrics.csv")
+    assert rows["val_loss"].isna().tolist() == [True, True, False]  # left empty, not made up
+    assert rows["val_top3"].isna().tolist() == [True, True, False]
+    assert pd.read_csv(tmp_path / "every" / "metrics.csv")["val_loss"].notna().all()
+    second = train(data, tmp_path / "second", cfg(epochs=3, validate_epochs=2), progress=False)
+    assert pd.read_csv(tmp_path / "second" / "metrics.csv")["val_loss"].isna().tolist() == [True, False, False]
+    assert second["val_loss"] == pytest.approx(every["val_loss"])
+
+
 def test_stage_two_composes_and_starts_from_stage_one(data, tmp_path):
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
         c = compose("train_ppn", overrides=["train=ppn_stage2"])

@@ -31,7 +31,7 @@ ablate:
   suite: hard
   fractions: [0.25]     # PPNs trained on these shares of the training arrangements (1.0: the main one)
   budgets: [10]         # the main evaluation has MORE (all data) and MCTS at every budget
-  depths: [3]           # MORE with this many pushes per branch besides the default 2
+  depths: []            # MORE at other depths than 2 (not a paper ablation: full and paper add 3)
   depth_budgets: [10]   # ... at these budgets
   grasps:               # (execution, planning) grasp evaluators besides the main evaluation's (grasp);
     - {execution: analytic, planning: analytic}   # full and paper add the GPN planning too

@@ -29,6 +29,7 @@ ablate:
   fractions: [0.25, 0.5]
   budgets: [10, 20, 50]
   trials: 5
+  depths: [3]
   depth_budgets: [10, 20, 50]
 real_eval:
   trials: 5

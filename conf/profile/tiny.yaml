@@ -26,6 +26,7 @@ evaluate:
 ablate:
   fractions: [0.5]
   budgets: [3]
+  depths: [3]
   depth_budgets: [3]
   grasps:
     - {execution: gpn_checked, planning: analytic}

@@ -70,11 +70,15 @@ class Gripper:
         g.teleport(PARK_POSITION, 0.0, PAD_GAP_OPEN)
         return g
 
-    def _pad_poses(self, tip: np.ndarray, yaw: float, gap: float):
-        axis = np.array([-math.sin(yaw), math.cos(yaw), 0.0])  # local y in the world
-        centre = np.asarray(tip, float) + np.array([0, 0, PAD_SIZE[2] / 2])
+    @staticmethod
+    def _pad_poses(tip: np.ndarray, yaw: float, gap: float) -> list[tuple[tuple[float, float, float], tuple]]:
+        """Both pads' centres and orientation for a tip pose. Called every physics step of an
+        action, so in plain floats: the same IEEE operations, in the same order, as
+        ``tip + (0, 0, h) + s gap / 2 (-sin yaw, cos yaw, 0)`` on arrays, at a fifth of the cost."""
+        x, y, z = (float(v) + d for v, d in zip(tip, (0.0, 0.0, PAD_SIZE[2] / 2), strict=True))
+        ax, ay = -math.sin(yaw), math.cos(yaw)  # local y in the world
         q = yaw_quaternion(yaw)
-        return [(tuple(centre + s * gap / 2 * axis), q) for s in (1.0, -1.0)]
+        return [((x + h * ax, y + h * ay, z + h * 0.0), q) for h in (s * gap / 2 for s in (1.0, -1.0))]
 
     def teleport(self, tip: tuple[float, float, float] | np.ndarray, yaw: float, gap: float) -> None:
         """Place the tip at ``tip`` (metres, world), ``yaw`` (radians about z), pad-centre ``gap`` (m)."""
@@ -89,7 +93,7 @@ class Gripper:
         ``pad_force`` limits the constraint force (newtons), default ``gripper_force``."""
         self.tip, self.yaw = np.asarray(tip, float), yaw
         if gap is not None:
-            self.gap = float(np.clip(gap, PAD_GAP_CLOSED, PAD_GAP_OPEN))
+            self.gap = min(max(float(gap), PAD_GAP_CLOSED), PAD_GAP_OPEN)  # np.clip's value, without its overhead
         force = self.config.gripper_force if pad_force is None else pad_force
         for con, (pos, q) in zip(self.constraints, self._pad_poses(self.tip, yaw, self.gap), strict=True):
             p.changeConstraint(con, jointChildPivot=pos, jointChildFrameOrientation=q, maxForce=force,

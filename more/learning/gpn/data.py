@@ -49,7 +49,9 @@ class CollectConfig:
     fractions of trials proposed by the analytic evaluator (each object in turn as the target) and
     by the model; the rest are random object pixels at random orientations; margin: metres kept from
     the workspace edge when dropping; drop_height: metres of the lowest block; collision_clearance:
-    metres above the pads' lowest point that count as a finger collision."""
+    metres above the pads' lowest point that count as a finger collision; tipped: share of blocks
+    dropped at a random roll and pitch, so that some settle on a side face or leaning on another
+    (a failed grasp leaves the target so, and a network that never saw it scores it low)."""
 
     objects: int = 10
     trials: int = 40
@@ -58,6 +60,7 @@ class CollectConfig:
     margin: float = 0.1
     drop_height: float = 0.05
     collision_clearance: float = 0.01
+    tipped: float = 0.0
 
     def digest(self) -> str:
         return digest(asdict(self))
@@ -65,8 +68,10 @@ class CollectConfig:
 
 def drop_scene(index: int, seed: int, config: CollectConfig) -> Case:
     """``config.objects`` random blocks above random points, stacked 5 cm apart in height so none
-    starts inside another; they fall and settle when loaded."""
+    starts inside another (10 cm with ``tipped``: a block on its side stands up to 9 cm tall); they
+    fall and settle when loaded."""
     rng = np.random.default_rng([seed, index])
+    spacing = 0.05 if config.tipped == 0 else 0.1
     (x0, x1), (y0, y1), _ = WORKSPACE.bounds
     objs = []
     for k in range(config.objects):
@@ -74,8 +79,11 @@ def drop_scene(index: int, seed: int, config: CollectConfig) -> Case:
         x = float(rng.uniform(x0 + config.margin, x1 - config.margin))
         y = float(rng.uniform(y0 + config.margin, y1 - config.margin))
         rgb = tuple(c / 255 for c in PALETTE[k % len(PALETTE)])
-        objs.append(CaseObject(shape, rgb, (x, y, config.drop_height + 0.05 * k),
-                               (0.0, 0.0, float(rng.uniform(-math.pi, math.pi)))))
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        roll = pitch = 0.0
+        if config.tipped > 0 and rng.random() < config.tipped:  # no draw at 0: untipped scenes stay as they were
+            roll, pitch = (float(a) for a in rng.uniform(-math.pi, math.pi, 2))
+        objs.append(CaseObject(shape, rgb, (x, y, config.drop_height + spacing * k), (roll, pitch, yaw)))
     return Case(tuple(objs), name=f"scene-{index:05d}")
 
 

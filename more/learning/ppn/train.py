@@ -75,7 +75,9 @@ class PPNTrainConfig:
     the old rotated-input CPU net at width 12 and input 160; width 16 ran every size tried, 1-9,
     27, 28); set it False if a custom model dies that way;
     device: ``auto`` (CUDA when present), ``cpu`` or ``cuda`` (``resolve_device``); the checkpoints
-    are loadable on any device."""
+    are loadable on any device; validate_epochs: the held-out metrics after every k-th epoch and
+    always after the last (0: only after the last; the other rows leave them empty). Validation
+    does not touch the weights: a run trains the same network whatever k is."""
 
     model: str = "ppn_state"
     model_kwargs: dict | None = None
@@ -96,6 +98,7 @@ class PPNTrainConfig:
     threads: int = 0
     channels_last: bool = True
     device: str = "auto"
+    validate_epochs: int = 1
 
 
 @dataclass
@@ -241,6 +244,10 @@ def weighted_loss(out: torch.Tensor, target: torch.Tensor, weight: torch.Tensor,
     return (nn.functional.smooth_l1_loss(out[:, 0], target, reduction="none", beta=beta) * weight).sum() / len(out)
 
 
+VALIDATION_KEYS = ("val_loss", "val_roots", "val_top1", "random_top1", "val_top3", "random_top3")
+"""The held-out columns of a PPN training's metrics (``validation_loss`` and ``agreement``)."""
+
+
 def random_hit_rate(n: int, best: int, k: int) -> float:
     """Probability that a uniformly random ranking of ``n`` items puts one of ``best`` in its top ``k``."""
     k = min(k, n)
@@ -353,8 +360,13 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
             opt.step()
             losses.append(loss.item())
         sched.step()
-        row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)),
-               "val_loss": validation_loss(model, dataset, val_rows, cfg.beta), **agreement(model, dataset, val_rows),
+        last = epoch + 1 == cfg.epochs
+        if last or (cfg.validate_epochs and (epoch + 1) % cfg.validate_epochs == 0):
+            held_out = {"val_loss": validation_loss(model, dataset, val_rows, cfg.beta),
+                        **agreement(model, dataset, val_rows)}
+        else:
+            held_out = dict.fromkeys(VALIDATION_KEYS, float("nan"))
+        row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)), **held_out,
                "lr": float(opt.param_groups[0]["lr"]), **sizes, "seconds": time.perf_counter() - t0}
         history.append(row)
         run.save()
