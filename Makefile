@@ -23,7 +23,7 @@ export DVC_NO_ANALYTICS := 1
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo full test test-all bench lint view view-web screenshot readme constraints clean
+.PHONY: setup demo full claim test test-all bench lint view view-web screenshot readme constraints clean
 
 $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
@@ -42,16 +42,24 @@ setup: $(STAMP)
 demo: $(CORE)
 	$(VENV)/bin/dvc repro
 
-# The full profile (5 trials per case everywhere) as a DVC run of the committed HEAD in a worktree of
-# its own, sharing this project's DVC cache (the stages it has in common with the default profile
-# are restored, not rerun); its report lands in reports/full. The workspace here is left as it is.
-FULL := runs/full-profile
+# Another profile as a DVC run of the committed HEAD in a worktree of its own, sharing this project's
+# DVC cache (the stages it has in common with the default profile are restored, not rerun); its
+# report lands in reports/<profile>. The workspace here is left as it is.
+#   make full:  5 trials per case everywhere (hours on a 2-core CPU)
+#   make claim: the ten main evaluations at 5 trials, the rest restored (~25 min): the paper's claim
+define profile_run
+	rm -rf runs/$(1)-profile && git worktree prune
+	git worktree add --detach runs/$(1)-profile HEAD
+	cd runs/$(1)-profile && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
+		&& $(abspath $(PY)) -m pipelines.params profile=$(1) && $(abspath $(VENV))/bin/dvc repro
+	rm -rf reports/$(1) && cp -r runs/$(1)-profile/reports/out reports/$(1)
+endef
+
 full: $(CORE)
-	rm -rf $(FULL) && git worktree prune
-	git worktree add --detach $(FULL) HEAD
-	cd $(FULL) && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
-		&& $(abspath $(PY)) -m pipelines.params profile=full && $(abspath $(VENV))/bin/dvc repro
-	rm -rf reports/full && cp -r $(FULL)/reports/out reports/full
+	$(call profile_run,full)
+
+claim: $(CORE)
+	$(call profile_run,claim)
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

@@ -35,6 +35,14 @@ def test_params_yaml_is_the_default_composition():
     assert (ROOT / "params.yaml").read_text() == compose_params(), "run `python -m pipelines.params`"
 
 
+def test_the_claim_profile_changes_only_the_main_evaluations_trials():
+    default, claim = profile("default"), profile("claim")
+    assert claim["profile_name"] == "claim" and claim["evaluate"]["trials"] == 5 != default["evaluate"]["trials"]
+    assert {**claim["evaluate"], "trials": None} == {**default["evaluate"], "trials": None}
+    rest = set(default) - {"evaluate", "profile_name"}  # so `make claim` restores every other stage from the cache
+    assert set(claim) - {"evaluate", "profile_name"} == rest and all(claim[k] == default[k] for k in rest)
+
+
 def test_profiles_scale_as_documented():
     tiny, default, full, paper = (profile(n) for n in ("tiny", "default", "full", "paper"))
     assert [p["profile_name"] for p in (tiny, default, full, paper)] == ["tiny", "default", "full", "paper"]
