@@ -42,14 +42,20 @@ setup: $(STAMP)
 demo: $(CORE)
 	$(VENV)/bin/dvc repro
 
-# Another profile as a DVC run of the committed HEAD in a worktree of its own, sharing this project's
-# DVC cache (the stages it has in common with the default profile are restored, not rerun); its
-# report lands in reports/<profile>. The workspace here is left as it is.
+# Another profile as a DVC run of the committed HEAD in a worktree of its own (runs/<profile>-profile),
+# sharing this project's DVC cache. It starts from this workspace's outputs, which must be those of
+# HEAD's dvc.lock (`make demo` first; checked), so DVC reruns only the stages whose parameters the
+# profile changes, and what depends on them. The report lands in reports/<profile>; the workspace
+# here is left as it is.
 #   make full:  5 trials per case everywhere (hours on a 2-core CPU)
-#   make claim: the ten main evaluations at 5 trials, the rest restored (~25 min): the paper's claim
+#   make claim: the ten main evaluations at 5 trials (~25 min): the paper's claim (issue 17)
 define profile_run
+	@test "$$($(VENV)/bin/dvc status --json)" = "{}" \
+		|| { echo "this workspace is not what dvc.lock says: run make demo (and commit) first"; exit 1; }
 	rm -rf runs/$(1)-profile && git worktree prune
 	git worktree add --detach runs/$(1)-profile HEAD
+	mkdir -p runs/$(1)-profile/runs
+	for d in runs/*; do case $$d in runs/*-profile) ;; *) cp -a $$d runs/$(1)-profile/runs/;; esac; done
 	cd runs/$(1)-profile && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
 		&& $(abspath $(PY)) -m pipelines.params profile=$(1) && $(abspath $(VENV))/bin/dvc repro
 	rm -rf reports/$(1) && cp -r runs/$(1)-profile/reports/out reports/$(1)
