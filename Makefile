@@ -48,7 +48,7 @@ demo: $(CORE)
 # profile changes, and what depends on them. The report lands in reports/<profile>; the workspace
 # here is left as it is.
 #   make full:  5 trials per case everywhere (hours on a 2-core CPU)
-#   make claim: the ten main evaluations at 5 trials (~25 min): the paper's claim (issue 17)
+#   make claim: the ten main evaluations at 5 trials (16 min here): the paper's claim (issue 17)
 define profile_run
 	@test "$$($(VENV)/bin/dvc status --json)" = "{}" \
 		|| { echo "this workspace is not what dvc.lock says: run make demo (and commit) first"; exit 1; }
@@ -59,6 +59,7 @@ define profile_run
 	cd runs/$(1)-profile && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
 		&& $(abspath $(PY)) -m pipelines.params profile=$(1) && $(abspath $(VENV))/bin/dvc repro
 	rm -rf reports/$(1) && cp -r runs/$(1)-profile/reports/out reports/$(1)
+	cp runs/$(1)-profile/dvc.lock reports/$(1)/pipeline.lock  # what it ran: tests/test_readme.py checks it is current
 endef
 
 full: $(CORE)
