@@ -39,7 +39,7 @@ def test_the_claim_profile_changes_only_the_main_evaluations_trials():
     default, claim = profile("default"), profile("claim")
     assert claim["profile_name"] == "claim" and claim["evaluate"]["trials"] == 5 != default["evaluate"]["trials"]
     assert {**claim["evaluate"], "trials": None} == {**default["evaluate"], "trials": None}
-    rest = set(default) - {"evaluate", "profile_name"}  # so `make claim` restores every other stage from the cache
+    rest = set(default) - {"evaluate", "profile_name"}  # so `make claim` keeps every other stage of the default run
     assert set(claim) - {"evaluate", "profile_name"} == rest and all(claim[k] == default[k] for k in rest)
 
 

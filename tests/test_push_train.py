@@ -162,6 +162,7 @@ def test_validating_only_the_last_epoch_trains_the_same_network(data, tmp_path):
     assert {k: v for k, v in last.items() if k != "seconds"} == pytest.approx(
         {k: v for k, v in every.items() if k != "seconds"})
     rows = pd.read_csv(tmp_path / "last" / "metrics.csv")
+    assert list(rows) == list(pd.read_csv(tmp_path / "every" / "metrics.csv"))  # VALIDATION_KEYS: the same columns
     assert rows["val_loss"].isna().tolist() == [True, True, False]  # left empty, not made up
     assert rows["val_top3"].isna().tolist() == [True, True, False]
     assert pd.read_csv(tmp_path / "every" / "metrics.csv")["val_loss"].notna().all()
