@@ -17,7 +17,7 @@ train_ppn:
   stage2_epochs: 1
 grasp:
   execution: gpn_checked
-  planning: analytic
+  planning: gpn_checked
 evaluate:
   suites:
   - hard

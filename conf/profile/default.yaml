@@ -20,7 +20,8 @@ train_ppn:
   stage2_epochs: 1      # paper: 20
 grasp:                  # the grasp evaluators of every evaluation stage (conf/grasp/<name>.yaml)
   execution: gpn_checked   # execute a grasp when the trained GPN (post-checked) scores it above 0.8
-  planning: analytic       # a search's terminal states: score above 1.0 (the choice is measured, README)
+  planning: gpn_checked    # a search's terminal states: score above 1.0 (the choice is measured: the report's
+                           # grasp-evaluator table; docs/HISTORY.md §6)
 evaluate:
   suites: [hard, simple]   # conf/cases/<suite>.yaml
   budgets: [10, 50]        # MCTS-N and MORE-N (full, paper: 10, 20, 50); the PPN searches nothing
@@ -34,7 +35,7 @@ ablate:
   depths: []            # MORE at other depths than 2 (not a paper ablation: full and paper add 3)
   depth_budgets: [10]   # ... at these budgets
   grasps:               # (execution, planning) grasp evaluators besides the main evaluation's (grasp);
-    - {execution: analytic, planning: analytic}   # full and paper add the GPN planning too
+    - {execution: analytic, planning: analytic}   # full and paper add the GPN executing, analytic planning
   grasp_budget: 50      # MCTS-N and MORE-N of the grasp ablation
   trials: 1
 real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PPN

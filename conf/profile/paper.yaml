@@ -25,7 +25,7 @@ evaluate:
 ablate:
   grasps:
     - {execution: analytic, planning: analytic}
-    - {execution: gpn_checked, planning: gpn_checked}
+    - {execution: gpn_checked, planning: analytic}
   fractions: [0.25, 0.5]
   budgets: [10, 20, 50]
   trials: 5

@@ -9,6 +9,7 @@ momentum: 0.9
 val_every: 7          # every 7th scene is held out
 augment: true
 beta: 1.0
+unchecked_weight: 0.0   # labels the post-checks would zero: dropped (TrainConfig; docs/HISTORY.md §6)
 seed: 0
 threads: 0
 device: ${oc.select:device,auto}   # the root config's device: auto (CUDA when present) | cpu | cuda

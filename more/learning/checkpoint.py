@@ -4,6 +4,7 @@ loading, the optimiser choice, and the per-epoch DVC metrics files (``metrics.cs
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from collections.abc import Callable, Iterable
@@ -14,7 +15,7 @@ from typing import Any
 import torch
 from torch import nn
 
-from more.infra.atomic import atomic_write, write_json, write_text
+from more.infra.atomic import write_bytes, write_json, write_text
 
 
 class CheckpointError(ValueError):
@@ -22,8 +23,12 @@ class CheckpointError(ValueError):
 
 
 def atomic_save(obj: object, path: Path) -> None:
-    """``torch.save``, atomically (``more.infra.atomic``): a kill never leaves half a file."""
-    atomic_write(path, lambda tmp: torch.save(obj, tmp))
+    """``torch.save``, atomically (``more.infra.atomic``): a kill never leaves half a file. Saved to
+    memory first: ``torch.save`` to a path writes that (temporary, random) name into the archive, so
+    equal weights gave files of different bytes and DVC hashes."""
+    buffer = io.BytesIO()
+    torch.save(obj, buffer)
+    write_bytes(path, buffer.getvalue())
 
 
 def start_run(out: str | Path, threads: int, seed: int) -> Path:

@@ -74,7 +74,7 @@ class Gripper:
     def _pad_poses(tip: np.ndarray, yaw: float, gap: float) -> list[tuple[tuple[float, float, float], tuple]]:
         """Both pads' centres and orientation for a tip pose. Called every physics step of an
         action, so in plain floats: the same IEEE operations, in the same order, as
-        ``tip + (0, 0, h) + s gap / 2 (-sin yaw, cos yaw, 0)`` on arrays, at a fifth of the cost."""
+        ``tip + (0, 0, h) + s gap / 2 (-sin yaw, cos yaw, 0)`` on arrays, at half the cost."""
         x, y, z = (float(v) + d for v, d in zip(tip, (0.0, 0.0, PAD_SIZE[2] / 2), strict=True))
         ax, ay = -math.sin(yaw), math.cos(yaw)  # local y in the world
         q = yaw_quaternion(yaw)

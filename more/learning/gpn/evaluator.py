@@ -59,14 +59,17 @@ class GPNGrasp:
         return self.model(x)[0].float().cpu().numpy()
 
     def evaluate(self, obs: Observation) -> GraspEstimate:
-        q = self.scores(obs)
         if self.post_checks != "none":
             rows, cols, factor = self.checks.post_checks(obs, stability=self.post_checks == "stable")
-            values = q[:, rows, cols] * factor
+            if rows.size and not factor.any():
+                # Every grasp is zeroed whatever the network says (a boxed-in target, most planning
+                # states): the estimate the product below would give, without the forward.
+                return GraspEstimate(0.0, int(rows[0]), int(cols[0]), 0)
+            values = self.scores(obs)[:, rows, cols] * factor if rows.size else None
         else:
             rows, cols = np.nonzero(obs.target_mask)  # target only, always (§7 step 1)
-            values = q[:, rows, cols]
-        if rows.size == 0:
+            values = self.scores(obs)[:, rows, cols] if rows.size else None
+        if values is None:
             return GraspEstimate(0.0, 0, 0, 0)
         i, k = np.unravel_index(int(np.argmax(values)), values.shape)
         return GraspEstimate(float(values[i, k]), int(rows[k]), int(cols[k]), int(i))

@@ -23,6 +23,7 @@ from tqdm import tqdm
 from more.learning.checkpoint import open_run, resolve_device, save_trained, start_run
 from more.learning.gpn.data import KIND_EXECUTED, iter_shards
 from more.learning.gpn.net import build_gpn, gpn_input
+from more.world.analytic_grasp import AnalyticGrasp
 from more.world.grasp import N_ORIENTATIONS
 from more.world.observation import Observation
 
@@ -35,9 +36,14 @@ class TrainConfig:
     default); lr, weight_decay, momentum; cosine annealing of the lr to ``lr_min`` over the epochs;
     val_every: every k-th scene is held out; augment: random 90-degree rotations and flips with the
     orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default);
-    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda``; the checkpoints load on any device.
-    Training runs in channels_last (27 % faster here); with torch 2.13's oneDNN a GPNFast narrower
-    than width 12 crashes in that layout's backward pass, so keep width >= 12."""
+    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda``; the checkpoints load on any device;
+    unchecked_weight: weight factor of the labels whose grasp the evaluator's post-checks would zero
+    (``AnalyticGrasp.post_checks``, as ``GPNGrasp`` applies them), in training and in the held-out
+    metrics; 0 drops them, 1 keeps every label as it was collected. Below 1 the network is asked
+    mostly what it is asked in use: whether a grasp with free finger footprints succeeds. Trained on
+    every label alike, it also learns that grasps near other blocks fail, and that blurs into the
+    narrow free gaps a push opens. Training runs in channels_last (27 % faster here); with torch
+    2.13's oneDNN a GPNFast narrower than width 12 crashes in that layout's backward pass, so keep width >= 12."""
 
     model: str = "gpn_fast"
     model_kwargs: dict | None = None
@@ -54,6 +60,7 @@ class TrainConfig:
     seed: int = 0
     threads: int = 0
     device: str = "auto"
+    unchecked_weight: float = 0.0
 
 
 @dataclass
@@ -65,15 +72,35 @@ class _Scene:
     executed: np.ndarray  # bool [n]
 
 
-def load_scenes(folder: str | Path) -> tuple[list[_Scene], list[int]]:
+def load_scenes(folder: str | Path, unchecked_weight: float = 0.0) -> tuple[list[_Scene], list[int]]:
+    """Every shard of ``folder`` as network input and labels (``unchecked_weight``: see ``TrainConfig``)."""
     scenes, ids = [], []
     for _, d in iter_shards(folder):
         obs = Observation(d["color"], d["height"].astype(np.float32), d["seg"].astype(np.int32))
         idx = np.stack([d["orientation"].astype(int), d["row"].astype(int), d["col"].astype(int)], axis=1)
-        scenes.append(_Scene(gpn_input(obs), idx, d["label"].astype(np.float32), d["weight"].astype(np.float32),
-                             d["kind"] == KIND_EXECUTED))
+        weight = d["weight"].astype(np.float32)
+        if unchecked_weight != 1.0:
+            weight = np.where(passes_post_checks(obs, idx), weight, weight * np.float32(unchecked_weight))
+        keep = weight > 0
+        scenes.append(_Scene(gpn_input(obs), idx[keep], d["label"][keep].astype(np.float32), weight[keep],
+                             (d["kind"] == KIND_EXECUTED)[keep]))
         ids.append(int(d["scene"]))
     return scenes, ids
+
+
+def passes_post_checks(obs: Observation, idx: np.ndarray) -> np.ndarray:
+    """``bool[n]``: whether each labelled grasp ``idx[k] = (orientation, row, col)`` keeps a nonzero
+    factor under the stable post-checks, with the object under its centre as the target."""
+    checks = AnalyticGrasp()
+    keep = np.zeros(len(idx), bool)
+    labels = obs.seg[idx[:, 1], idx[:, 2]]
+    for label in np.unique(labels[labels > 0]):
+        rows, cols, factor = checks.post_checks(Observation(obs.color, obs.height, obs.seg, target_label=int(label)))
+        pixel = {(int(r), int(c)): k for k, (r, c) in enumerate(zip(rows, cols, strict=True))}
+        for k in np.flatnonzero(labels == label):
+            j = pixel.get((int(idx[k, 1]), int(idx[k, 2])))
+            keep[k] = j is not None and factor[idx[k, 0], j] > 0
+    return keep
 
 
 def augment(x: torch.Tensor, idx: np.ndarray, k: int, flip: bool) -> tuple[torch.Tensor, np.ndarray]:
@@ -124,7 +151,7 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
     """Train (or resume) and return the final metrics."""
     cfg = config or TrainConfig()
     out = start_run(out, cfg.threads, cfg.seed)
-    scenes, ids = load_scenes(data)
+    scenes, ids = load_scenes(data, cfg.unchecked_weight)
     train_set = [s for s, i in zip(scenes, ids, strict=True) if i % cfg.val_every != 0]
     val_set = [s for s, i in zip(scenes, ids, strict=True) if i % cfg.val_every == 0]
     if not train_set or not val_set:
