@@ -60,7 +60,7 @@ stages:
       - runs/train_gpn/metrics.csv:
           cache: false
   gpn_eval:
-    cmd: python -m pipelines.gpn_eval gpn.model_dir=runs/train_gpn out=runs/gpn_eval scenes=${gpn_eval.scenes} device=${device}
+    cmd: python -m pipelines.gpn_eval gpn.model_dir=runs/train_gpn out=runs/gpn_eval scenes=${gpn_eval.scenes} 'post_checks=${gpn_eval.post_checks}' device=${device}
     params:
       - device
       - gpn_eval

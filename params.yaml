@@ -4,7 +4,8 @@ collect_grasp:
 train_gpn:
   epochs: 30
 gpn_eval:
-  scenes: 10
+  scenes: 40
+  post_checks: '[stable]'
 collect_push:
   arrangements: 30
   switches: '[0,1,2,3,4]'

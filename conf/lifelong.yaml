@@ -10,6 +10,8 @@ defaults:
   - grasp@grasp.execution: analytic
   - grasp@grasp.planning: analytic
   - planner@collect.planner: more
+  - grasp@collect.grasp.execution: analytic   # the rounds' trees under round 0's evaluators (collect_push)
+  - grasp@collect.grasp.planning: analytic
   - cases@collect.cases: train_generated
   - train@train: ppn_stage2
   - planner@evaluate.planner: more

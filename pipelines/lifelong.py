@@ -43,7 +43,11 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
     arrangements = lifelong.round_arrangements(lambda n: case_suite(c.collect.cases, n_cases=n), int(c.collect.base),
                                                int(c.collect.arrangements), r.index)
     specs = shard_specs(arrangements, list(c.collect.switches), int(c.collect.trials), int(c.seed))
-    collector = Collector(instantiate(c.collect.planner), sim, grasp, planning_grasp, episode)
+    # The trees are the PPN's labels: every round's under round 0's evaluators (collect_push's), so
+    # that a label means the same in each round's data; the evaluation uses the pipeline's.
+    collecting = c.copy()
+    collecting.grasp = c.collect.grasp
+    collector = Collector(instantiate(c.collect.planner), sim, *grasp_evaluators(c.collect.grasp), episode)
 
     def planner(ppn_dir: Path):
         node = c.evaluate.planner.copy()
@@ -54,7 +58,7 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
     # the round trains the evaluated model: run_round adds its digest to the evaluation's stamp
     eval_stamp = play_stamp(c, c.evaluate.planner, model=False, code=True,
                             extra={"cases": cases, "limit": int(c.evaluate.limit), "trials": int(c.evaluate.trials)})
-    return RoundWork(specs=specs, collector=collector, collect_stamp=play_stamp(c, c.collect.planner),
+    return RoundWork(specs=specs, collector=collector, collect_stamp=play_stamp(collecting, c.collect.planner),
                      train=PPNTrainConfig(**OmegaConf.to_container(c.train, resolve=True)),
                      eval_cases=case_suite(c.evaluate.cases, int(c.evaluate.limit)), eval_planner=planner,
                      eval_stamp=eval_stamp, sim=sim, grasp=grasp, planning_grasp=planning_grasp, episode=episode,

@@ -139,8 +139,8 @@ def _ablation(path: Path, out: Path) -> list[str]:
         return ["## Ablation\n", f"`{path}` not found (the `ablate` stage).\n"]
     table = pd.read_csv(path)
     fig_ablation.draw(table, out / "fig_ablation.png", "ablation on the hard suite: training data x budget")
-    shown = table[["method", "data_fraction", "train_records", "depth", "budget", "actions_per_case", "time_s",
-                   "completion", "cases", "trials"]]
+    shown = table[["method", "data_fraction", "train_records", "depth", "execution_grasp", "planning_grasp", "budget",
+                   "actions_per_case", "time_s", "completion", "cases", "trials"]]
     text = frame_markdown(shown)
     write_text(out / "ablation.md", text + "\n")
     quoted = ", ".join(f"{k} {a} actions / {t:.0f} s" for k, (a, t) in paper.ABLATION_TEXT.items())

@@ -7,7 +7,8 @@ collect_grasp:
 train_gpn:
   epochs: 30
 gpn_eval:
-  scenes: 10            # held-out scenes of the grasp-evaluator comparison (seed 1000)
+  scenes: 40            # held-out scenes of the grasp-evaluator comparison (seed 1000)
+  post_checks: "[stable]"   # the GPN modes compared with analytic (a Hydra list as text; conf/gpn_eval.yaml)
 collect_push:
   arrangements: 30      # seeded training arrangements (more.world.suites.training_suite)
   switches: "[0,1,2,3,4]"   # object k made the target (a Hydra list, passed as text)

@@ -11,6 +11,7 @@ train_gpn:
   epochs: 30
 gpn_eval:
   scenes: 60
+  post_checks: "[none,reference,stable]"
 collect_push:
   arrangements: 63
   trials: 5

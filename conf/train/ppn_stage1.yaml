@@ -15,5 +15,5 @@ mirror: true          # flip half the records across the push axis (not in the r
 seed: 0
 threads: 0
 channels_last: true  # see PPNTrainConfig: a oneDNN crash some narrow custom nets hit
-validate_epochs: 1    # held-out metrics after every k-th epoch and the last (0: the last only)
+validate_epochs: 3    # held-out metrics after every k-th epoch and the last (0: the last only; ~5 s each here)
 device: ${oc.select:device,auto}   # the root config's device: auto (CUDA when present) | cpu | cuda
