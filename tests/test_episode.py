@@ -15,7 +15,7 @@ from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
 from more.world.pushes import Push
 from more.world.suites import generated_suite
-from more.world.world import World
+from more.world.world import Snapshot, World
 
 BLUE = tuple(c / 255 for c in PALETTE[0])
 GREY = tuple(c / 255 for c in PALETTE[5])
@@ -79,6 +79,47 @@ def test_planning_model_prunes_pushes_that_leave_the_workspace(worlds):
     root = model.root(planning.snapshot())
     out = model.step(root.state, Push((112, 60), (112, 10), 1))  # shoves the cube off the -y edge
     assert not out.valid
+
+
+def test_a_block_already_off_the_table_leaves_the_other_pushes_valid(worlds):
+    _, planning = worlds
+    planning.load(Case(ONE_WAY.objects + (obj("cube", 0.35, 0.15),), name="one-out"))
+    state = planning.snapshot().state.copy()
+    state[4, 1] = -0.26  # the extra cube lies beyond the -y edge, off the workspace
+    model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0))
+    root = model.root(Snapshot(state))
+    assert planning.outside() == (4,)
+    valid = [model.step(root.state, a).valid for a in model.actions(root.state)]
+    assert sum(valid) >= len(valid) // 2, f"{sum(valid)} of {len(valid)} pushes valid"
+
+
+class ShoveFirst:
+    """Shoves block ``index`` toward -y once (off the table), then plans with ``then``."""
+
+    def __init__(self, index, then):
+        self.index, self.then, self.shoved = index, then, False
+        self.name, self.budget = then.name, then.budget
+
+    def plan(self, model, snapshot, rng, observation):
+        if self.shoved:
+            return self.then.plan(model, snapshot, rng, observation)
+        self.shoved = True
+        rc = model.world.workspace.world_to_pix(snapshot.positions()[self.index, :2])
+        push = Push((int(rc[0]), int(rc[1]) + 20), (int(rc[0]), int(rc[1]) - 30), 1)
+        return SearchResult(push, 0.0, Node(Step(None), 0), SearchStats(1, 0, 0, 1, False, 0))
+
+
+@pytest.mark.parametrize("workers", [1, 2])  # 2: the transitions are simulated in pool workers
+def test_the_search_goes_on_after_a_block_left_the_table(worlds, workers):
+    execution, planning = worlds
+    case = Case(ONE_WAY.objects + (obj("cube", 0.35, -0.19),), name="one-way-edge")
+    search = TreePlanner(budget=10, workers=workers)
+    try:
+        ep = run_episode(case, 0, 7, ShoveFirst(4, search), execution, planning, AnalyticGrasp())
+    finally:
+        search.close()
+    assert 4 in execution.outside(), "the first push must send the edge cube off the table"
+    assert ep.reason == "grasped" and ep.completed == 1 and ep.num_pushes >= 2, ep.actions
 
 
 class ShoveOut:

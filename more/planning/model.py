@@ -2,9 +2,11 @@
 
 A state is a ``SimState`` (world snapshot + its observation); ``step`` restores the snapshot, runs
 the push, settles and scores the result with the grasp evaluator. A push is invalid when the
-simulator refuses it (start in collision, blow-up) or when *any* block's centre leaves the
-workspace, as the reference's ``simulate`` rejects it (docs/REFERENCE.md §5). The parallel search's
-model, transitions simulated by worker processes, is ``more.planning.pooled.PooledModel``.
+simulator refuses it (start in collision, blow-up) or when it sends a block's centre out of the
+workspace. The reference rejects a push when *any* block is outside after it (docs/REFERENCE.md
+§5), so once a block has left the table every push of the state is invalid and the search has no
+child; here only the blocks the push itself sends off count. The parallel search's model,
+transitions simulated by worker processes, is ``more.planning.pooled.PooledModel``.
 """
 
 from __future__ import annotations
@@ -91,7 +93,7 @@ class PlanningModel:
         world.restore(snapshot)
         out = world.push(*action.to_world(world.workspace))
         self.simulated += 1
-        if not out.valid or out.outside:
+        if not out.valid or not set(out.outside) <= set(world.outside(snapshot)):
             return Step(state=None, valid=False)
         obs = world.observe()
         self.saw(obs)

@@ -285,9 +285,10 @@ class World:
         c = self.client
         return np.array([p.getBasePositionAndOrientation(b, physicsClientId=c)[0] for b in self.bodies]).reshape(-1, 3)
 
-    def outside(self) -> tuple[int, ...]:
-        """Indices of blocks whose centre is outside the workspace square."""
-        inside = self.workspace.contains_xy(self.positions()[:, :2])
+    def outside(self, snapshot: Snapshot | None = None) -> tuple[int, ...]:
+        """Indices of blocks whose centre is outside the workspace square, now or in ``snapshot``."""
+        pos = self.positions() if snapshot is None else snapshot.positions()
+        inside = self.workspace.contains_xy(pos[:, :2])
         return tuple(int(i) for i in np.flatnonzero(~np.atleast_1d(inside)))
 
     def blown_up(self) -> bool:
