@@ -48,7 +48,7 @@ demo: $(CORE)
 # profile changes, and what depends on them. The report lands in reports/<profile>; the workspace
 # here is left as it is.
 #   make full:  5 trials per case everywhere (hours on a 2-core CPU)
-#   make claim: the ten main evaluations at 5 trials (16 min here): the paper's claim (issue 17)
+#   make claim: the ten main evaluations at 5 trials (17-23 min here): the paper's claim (issue 17)
 define profile_run
 	@test "$$($(VENV)/bin/dvc status --json)" = "{}" \
 		|| { echo "this workspace is not what dvc.lock says: run make demo (and commit) first"; exit 1; }
