@@ -29,6 +29,9 @@ $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
 	$(PY) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 is needed (pybullet 3.2.7 has no wheels for {sys.version.split()[0]}): make clean, then run with python3.11 on PATH"'
 	$(PY) -m pip install --quiet --upgrade pip
+# pip byte-compiles what it installs: where PYTHONDONTWRITEBYTECODE is set (as on the VM this is built on)
+# an install with --no-compile makes every stage and worker process compile torch from source again
+# (measured: collect_grasp 205 s against 113-138 s).
 	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
 	$(PY) -m pip install --quiet -c constraints.txt -e .
 	touch $(CORE)

@@ -10,7 +10,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
+import torch
 
 from more.learning.checkpoint import CheckpointError, load_checkpoint
 from more.learning.gpn.data import CollectConfig, collect, drop_scene
@@ -65,6 +67,22 @@ def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
     np.testing.assert_array_equal(a.scores(obs), b.scores(obs))
     est = a.evaluate(obs)
     assert obs.seg[est.row, est.col] == obs.target_label and 0 <= est.angle_index < 16
+
+
+
+def test_validating_every_third_epoch_trains_the_same_network(data, tmp_path):
+    every = train(data, tmp_path / "every", cfg(epochs=4), progress=False)
+    third = train(data, tmp_path / "third", cfg(epochs=4, validate_epochs=3), progress=False)
+    a, b = (load_checkpoint(tmp_path / d / "model.pt") for d in ("every", "third"))
+    for k in a:  # validation runs in eval mode without gradients: it moves no weight and no BN statistic
+        assert torch.equal(a[k], b[k]), k
+    assert {k: v for k, v in third.items() if k != "seconds"} == pytest.approx(
+        {k: v for k, v in every.items() if k != "seconds"})
+    rows, all_rows = pd.read_csv(tmp_path / "third" / "metrics.csv"), pd.read_csv(tmp_path / "every" / "metrics.csv")
+    assert list(rows) == list(all_rows)  # VALIDATION_KEYS: the same columns, left empty, not made up
+    assert rows["val_auc"].isna().tolist() == [True, True, False, False]
+    assert all_rows["val_auc"].notna().all()
+    assert rows["val_loss"].iloc[2] == pytest.approx(all_rows["val_loss"].iloc[2])
 
 
 @pytest.mark.slow  # two 40-epoch trainings, one killed: ~1.5 min

@@ -12,4 +12,5 @@ beta: 1.0
 unchecked_weight: 0.0   # labels the post-checks would zero: dropped (TrainConfig; docs/HISTORY.md §6)
 seed: 0
 threads: 0
+validate_epochs: 5    # held-out metrics after every k-th epoch and the last (0: the last only; ~0.6 s each here)
 device: ${oc.select:device,auto}   # the root config's device: auto (CUDA when present) | cpu | cuda

@@ -77,7 +77,13 @@ class AnalyticGrasp:
     """Grasp evaluator from object masks alone; no learning. See the module docstring."""
 
     def __init__(self, config: AnalyticGraspConfig | None = None) -> None:
-        self.config = config or AnalyticGraspConfig()
+        self.config = cfg = config or AnalyticGraspConfig()
+        a, b, hw = cfg.finger_inner, cfg.finger_outer, cfg.finger_half_width
+        # (dy0, dy1, dx0, dx1) of both fingers' footprints grown by 0..clearance_px, then the window
+        self._finger_boxes = np.array([box for g in range(cfg.clearance_px + 1)
+                                       for box in ((-hw - g, hw + g, -b - g, -a + g), (-hw - g, hw + g, a - g, b + g))])
+        self._window_box = np.array([(-cfg.window_half_rows, cfg.window_half_rows,
+                                      -cfg.window_half_cols, cfg.window_half_cols)])
 
     def evaluate(self, obs: Observation) -> GraspEstimate:
         """Best grasp of the target in ``obs`` (score 0 at the target's centre if it is not visible)."""
@@ -114,11 +120,8 @@ class AnalyticGrasp:
         window = (2 * cfg.window_half_rows + 1) * (2 * cfg.window_half_cols + 1)
         half = N_ORIENTATIONS // 2
         for i, rot, x, y in self._rotations(obs, rows, cols):
-            occ_sum, oth_sum = cv2.integral(rot[..., 0]), cv2.integral(rot[..., 1])
-            a, b, hw = cfg.finger_inner, cfg.finger_outer, cfg.finger_half_width
-            fingers = _box(occ_sum, x, y, -hw, hw, -b, -a) + _box(occ_sum, x, y, -hw, hw, a, b)
-            others = _box(oth_sum, x, y, -cfg.window_half_rows, cfg.window_half_rows,
-                          -cfg.window_half_cols, cfg.window_half_cols)
+            fingers = _box_sums(cv2.integral(rot[..., 0]), x, y, self._finger_boxes[:2]).sum(axis=1)
+            others = _box_sums(cv2.integral(rot[..., 1]), x, y, self._window_box)[:, 0]
             f = np.where(fingers > 0, 0.0, 1.0)
             f = np.where(others > window * cfg.zero_fraction, 0.0, np.where(others > window * cfg.halve_fraction,
                                                                              0.5 * f, f))
@@ -164,26 +167,20 @@ class AnalyticGrasp:
         """Scores of grasp centres (x = col, y = row) in ``rot`` (channels: occupied, other objects,
         target), a crop rotated so the jaw closes along the columns."""
         cfg = self.config
-        occ_sum = cv2.integral(rot[..., 0])
-        oth_sum = cv2.integral(rot[..., 1])
-
-        def fingers(grow: int) -> np.ndarray:
-            a, b, hw = cfg.finger_inner - grow, cfg.finger_outer + grow, cfg.finger_half_width + grow
-            return _box(occ_sum, x, y, -hw, hw, -b, -a) + _box(occ_sum, x, y, -hw, hw, a, b)
-
-        occ0 = fingers(0)
+        # every finger footprint, grown by 0..clearance_px, in one gather: [n, grow, 2 fingers]
+        fingers = _box_sums(cv2.integral(rot[..., 0]), x, y, self._finger_boxes).reshape(len(x), -1, 2).sum(axis=2)
+        occ0 = fingers[:, 0]
         clearance = np.zeros(len(x))
         free = occ0 == 0
         for k in range(1, cfg.clearance_px + 1):
-            free = free & (fingers(k) == 0)
+            free = free & (fingers[:, k] == 0)
             clearance += free
         area = (2 * cfg.finger_half_width + 1) * (cfg.finger_outer - cfg.finger_inner + 1) * 2
         q = np.where(occ0 == 0,
                      cfg.feasible_score + cfg.clearance_bonus * clearance / cfg.clearance_px,
                      cfg.infeasible_max * (1.0 - occ0 / area) ** 2)
         q = np.where(self._stable_contacts(rot[..., 2], x, y), q, cfg.unstable_factor * q)
-        others = _box(oth_sum, x, y, -cfg.window_half_rows, cfg.window_half_rows,
-                      -cfg.window_half_cols, cfg.window_half_cols)
+        others = _box_sums(cv2.integral(rot[..., 1]), x, y, self._window_box)[:, 0]
         window = (2 * cfg.window_half_rows + 1) * (2 * cfg.window_half_cols + 1)
         return np.where(others > window * cfg.zero_fraction, 0.0,
                         np.where(others > window * cfg.halve_fraction, 0.5 * q, q))
@@ -194,11 +191,11 @@ class AnalyticGrasp:
         friction cone) or curves away from the pad's edges (a point or a convex side)."""
         hw = self.config.finger_half_width
         limit = self.config.friction_slope * hw
-        cols = np.arange(target.shape[1])
-        has = target.any(axis=1)
+        on = target.astype(bool)
+        has = on.any(axis=1)
         big = target.shape[1] * 4
-        left = np.where(has, np.where(target, cols, big).min(axis=1), big)
-        right = np.where(has, np.where(target, cols, -big).max(axis=1), -big)
+        left = np.where(has, on.argmax(axis=1), big)  # each row's first and last target column
+        right = np.where(has, target.shape[1] - 1 - on[:, ::-1].argmax(axis=1), -big)
         band = y[:, None] + np.arange(-hw, hw + 1)[None, :]
         ok = np.ones(len(x), bool)
         for ext, sign in ((left, 1), (right, -1)):
@@ -210,7 +207,15 @@ class AnalyticGrasp:
         return ok
 
 
-def _box(s: np.ndarray, x: np.ndarray, y: np.ndarray, dy0: int, dy1: int, dx0: int, dx1: int) -> np.ndarray:
-    """Sums over the boxes rows y+dy0..y+dy1, cols x+dx0..x+dx1 (inclusive) of the image whose
-    integral image is ``s``."""
-    return s[y + dy1 + 1, x + dx1 + 1] - s[y + dy0, x + dx1 + 1] - s[y + dy1 + 1, x + dx0] + s[y + dy0, x + dx0]
+def _box_sums(s: np.ndarray, x: np.ndarray, y: np.ndarray, boxes: np.ndarray) -> np.ndarray:
+    """``[n, len(boxes)]``: for each centre (x = col, y = row) the sums over the boxes rows
+    y+dy0..y+dy1, cols x+dx0..x+dx1 (inclusive; ``boxes`` rows are (dy0, dy1, dx0, dx1)) of the image
+    whose integral image is ``s``. One gather for every box and corner: the per-call cost of numpy,
+    not the arithmetic, is what a few dozen centres pay. Every box must lie inside the image (the
+    crops of ``_rotations`` are made so)."""
+    stride = s.shape[1]
+    dy0, dy1, dx0, dx1 = boxes.T
+    corners = np.stack([(dy1 + 1) * stride + dx1 + 1, dy0 * stride + dx1 + 1,
+                        (dy1 + 1) * stride + dx0, dy0 * stride + dx0], axis=1)  # [boxes, 4]
+    v = s.ravel()[(y * stride + x)[:, None, None] + corners[None]]
+    return v[..., 0] - v[..., 1] - v[..., 2] + v[..., 3]

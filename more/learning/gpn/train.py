@@ -43,7 +43,10 @@ class TrainConfig:
     mostly what it is asked in use: whether a grasp with free finger footprints succeeds. Trained on
     every label alike, it also learns that grasps near other blocks fail, and that blurs into the
     narrow free gaps a push opens. Training runs in channels_last (27 % faster here); with torch
-    2.13's oneDNN a GPNFast narrower than width 12 crashes in that layout's backward pass, so keep width >= 12."""
+    2.13's oneDNN a GPNFast narrower than width 12 crashes in that layout's backward pass, so keep width >= 12.
+    validate_epochs: the held-out metrics after every k-th epoch and always after the last (0: only
+    after the last; the other rows leave them empty). Validation does not touch the weights: a run
+    trains the same network whatever k is."""
 
     model: str = "gpn_fast"
     model_kwargs: dict | None = None
@@ -61,6 +64,11 @@ class TrainConfig:
     threads: int = 0
     device: str = "auto"
     unchecked_weight: float = 0.0
+    validate_epochs: int = 1
+
+
+VALIDATION_KEYS = ("val_loss", "val_auc", "val_precision_08", "val_above_08", "val_executed")
+"""The held-out columns of a GPN training's metrics (``evaluate_scenes``)."""
 
 
 @dataclass
@@ -180,7 +188,11 @@ def train(data: str | Path, out: str | Path, config: TrainConfig | None = None, 
             opt.step()
             losses.append(loss.item())
         sched.step()
-        row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)), **evaluate_scenes(model, val_set, cfg.beta),
+        if epoch + 1 == cfg.epochs or (cfg.validate_epochs and (epoch + 1) % cfg.validate_epochs == 0):
+            held_out = evaluate_scenes(model, val_set, cfg.beta)
+        else:
+            held_out = dict.fromkeys(VALIDATION_KEYS, float("nan"))
+        row = {"epoch": epoch + 1, "train_loss": float(np.mean(losses)), **held_out,
                "lr": float(opt.param_groups[0]["lr"]), "seconds": time.perf_counter() - t0}
         history.append(row)
         run.save()

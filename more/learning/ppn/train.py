@@ -26,6 +26,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from math import comb
 from pathlib import Path
 
@@ -132,6 +133,12 @@ class PushData:
         records["root"] = records["shard"] + "/" + records["decision"].astype(str)
         return cls(records, np.concatenate(targets), np.concatenate(objects))
 
+    @cached_property
+    def _columns(self) -> dict[str, np.ndarray]:
+        """The columns a training batch reads, as arrays: a pandas row lookup per record cost a
+        tenth of a batch's time."""
+        return {k: self.records[k].to_numpy() for k in ("parent", "r0", "c0", "r1", "c1", "label", "visits")}
+
     def split(self, val_every: int, data_ratio: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
         """Row indices (train, val) split by arrangement (see ``PPNTrainConfig``)."""
         names = sorted(self.records["arrangement"].unique())
@@ -149,12 +156,12 @@ class PushData:
         """Inputs ``[B, 2, s, s]``, targets and weights ``[B, 320, 320]`` of records ``rows``; where
         ``mirror`` (bool ``[B]``) is set, all three are flipped across the push axis (rows)."""
         xs, ts, ws = [], [], []
+        col = self._columns
         for k, i in enumerate(rows):
-            r = self.records.iloc[int(i)]
-            g = PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1))
-            p = int(r.parent)
+            g = PushGeometry(int(col["r0"][i]), int(col["c0"][i]), int(col["r1"][i]), int(col["c1"][i]))
+            p = int(col["parent"][i])
             xs.append(ppn_input(self.target[p], self.objects[p], [g], input_size)[0])
-            t, w = label_maps(self.objects[p], g, float(r.label), int(r.visits))
+            t, w = label_maps(self.objects[p], g, float(col["label"][i]), int(col["visits"][i]))
             if mirror is not None and mirror[k]:
                 xs[-1], t, w = xs[-1][:, ::-1], t[::-1], w[::-1]
             ts.append(np.ascontiguousarray(t))
@@ -175,17 +182,18 @@ class PushData:
         one per node, and the labels of every child record in the world frame; with ``moves``, node
         b's images and pushes are moved by the symmetry ``moves[b]`` (``labels.symmetry``)."""
         xs, index, blends, ts, ws = [], [], [], [], []
+        col = self._columns
         for b, group in enumerate(groups):
-            p = int(self.records["parent"].iloc[int(group[0])])
+            p = int(col["parent"][group[0]])
             target, objects = self.target[p], self.objects[p]
             turns, flip = moves[b] if moves is not None else (0, False)
             if turns or flip:
                 target, objects = symmetry(target, turns, flip), symmetry(objects, turns, flip)
             xs.append(state_input(target, objects, input_size))
             for i in group:
-                r = self.records.iloc[int(i)]
-                g = symmetric_push(PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)), turns, flip)
-                tm, wm = world_label_maps(objects, g, float(r.label), int(r.visits))
+                push = PushGeometry(int(col["r0"][i]), int(col["c0"][i]), int(col["r1"][i]), int(col["c1"][i]))
+                g = symmetric_push(push, turns, flip)
+                tm, wm = world_label_maps(objects, g, float(col["label"][i]), int(col["visits"][i]))
                 index.append(b)
                 blends.append(g.degrees)
                 ts.append(tm)
