@@ -107,3 +107,16 @@ def test_accepted_grasps_succeed_in_simulation(world):
     print(f"calibration: {sum(outcomes)}/{len(outcomes)} accepted grasps succeed ({time.perf_counter() - t0:.1f} s)")
     assert len(outcomes) >= 60, "too few accepted grasps to calibrate"
     assert rate >= 0.95
+
+
+def test_box_sums_match_the_sums_they_stand_for():
+    from more.world.analytic_grasp import _box_sums
+
+    rng = np.random.default_rng(3)
+    image = (rng.random((60, 70)) < 0.3).astype(np.uint8)
+    y, x = rng.integers(20, 40, 25), rng.integers(20, 50, 25)
+    boxes = np.array([(-5, 5, -19, -9), (-5, 5, 9, 19), (-6, 6, -17, 17), (0, 0, 0, 0), (-2, 3, 1, 4)])
+    got = _box_sums(cv2.integral(image), x, y, boxes)
+    want = [[image[yy + a:yy + b + 1, xx + c:xx + d + 1].sum() for a, b, c, d in boxes]
+            for yy, xx in zip(y, x, strict=True)]
+    np.testing.assert_array_equal(got, want)
