@@ -31,7 +31,7 @@ $(CORE): pyproject.toml constraints.txt
 	$(PY) -m pip install --quiet --upgrade pip
 # pip byte-compiles what it installs: where PYTHONDONTWRITEBYTECODE is set (as on the VM this is built on)
 # an install with --no-compile makes every stage and worker process compile torch from source again
-# (measured: collect_grasp 205 s against 113-138 s).
+# (measured: collect_grasp 205 s against 188 s, and each later stage process pays it again).
 	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
 	$(PY) -m pip install --quiet -c constraints.txt -e .
 	touch $(CORE)
