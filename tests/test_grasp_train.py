@@ -69,7 +69,6 @@ def test_training_reduces_loss_and_reloads_identically(data, tmp_path, world):
     assert obs.seg[est.row, est.col] == obs.target_label and 0 <= est.angle_index < 16
 
 
-
 def test_validating_every_third_epoch_trains_the_same_network(data, tmp_path):
     every = train(data, tmp_path / "every", cfg(epochs=4), progress=False)
     third = train(data, tmp_path / "third", cfg(epochs=4, validate_epochs=3), progress=False)
