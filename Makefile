@@ -19,6 +19,12 @@ WEB_PORT  ?= 9090
 GRPC_PORT ?= 9876
 
 export DVC_NO_ANALYTICS := 1
+# Bytecode is written as modules are first imported, into the venv (not beside the sources), rather
+# than for every installed file at install time: the install takes ~40 s less and the first stage
+# compiles the ~5 s it imports. PYTHONDONTWRITEBYTECODE (set on the VM this is built on) would make
+# every stage and worker process compile torch again (measured: collect_grasp 205 s against 188 s).
+unexport PYTHONDONTWRITEBYTECODE
+export PYTHONPYCACHEPREFIX := $(abspath $(VENV))/pycache
 # dvc.yaml stages call `python`: make it the project's interpreter
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
@@ -29,15 +35,12 @@ $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
 	$(PY) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 is needed (pybullet 3.2.7 has no wheels for {sys.version.split()[0]}): make clean, then run with python3.11 on PATH"'
 	$(PY) -m pip install --quiet --upgrade pip
-# pip byte-compiles what it installs: where PYTHONDONTWRITEBYTECODE is set (as on the VM this is built on)
-# an install with --no-compile makes every stage and worker process compile torch from source again
-# (measured: collect_grasp 205 s against 188 s, and each later stage process pays it again).
-	$(PY) -m pip install --quiet torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
-	$(PY) -m pip install --quiet -c constraints.txt -e .
+	$(PY) -m pip install --quiet --no-compile torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
+	$(PY) -m pip install --quiet --no-compile -c constraints.txt -e .
 	touch $(CORE)
 
 $(STAMP): $(CORE)
-	$(PY) -m pip install --quiet -c constraints.txt -e ".[$(EXTRAS)]"
+	$(PY) -m pip install --quiet --no-compile -c constraints.txt -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 setup: $(STAMP)

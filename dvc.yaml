@@ -135,7 +135,8 @@ stages:
   train_ppn_stage1:
     cmd: >-
       python -m pipelines.train_ppn data=runs/push_data out=runs/train_ppn/stage1 model=${train_ppn.model}
-      train.epochs=${train_ppn.stage1_epochs} device=${device}
+      train.epochs=${train_ppn.stage1_epochs} train.validate_epochs=${train_ppn.stage1_validate_epochs}
+      device=${device}
     params:
       - device
       - train_ppn

@@ -15,6 +15,7 @@ collect_push:
 train_ppn:
   model: ppn_state
   stage1_epochs: 6
+  stage1_validate_epochs: 0
   stage2_epochs: 1
 grasp:
   execution: gpn_checked

@@ -18,6 +18,8 @@ collect_push:
 train_ppn:
   model: ppn_state
   stage1_epochs: 6      # paper: 50
+  stage1_validate_epochs: 0   # stage 1's held-out metrics after its last epoch only (paper: every 3rd
+                              # too, for the curve); ~11 s each here, the weights are the same
   stage2_epochs: 1      # paper: 20
 grasp:                  # the grasp evaluators of every evaluation stage (conf/grasp/<name>.yaml)
   execution: gpn_checked   # execute a grasp when the trained GPN (post-checked) scores it above 0.8

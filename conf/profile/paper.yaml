@@ -19,6 +19,7 @@ collect_push:
 train_ppn:
   model: ppn_paper
   stage1_epochs: 50
+  stage1_validate_epochs: 3
   stage2_epochs: 20
 evaluate:
   budgets: [10, 20, 50]

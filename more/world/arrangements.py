@@ -40,6 +40,8 @@ _NEAR = 0.01  # bounding-circle gap (m) below which the exact polygon distance i
 _ATTEMPTS = 200  # placements tried per object before a layout is abandoned
 _CONTACT_TOL = 1e-4  # a sliding object stops within this distance (m) above its gap
 _RING = 3  # adversarial: objects that must touch the target (at their gap)
+KINDS = ("adversarial", "simple", "easy")
+"""The generated suites' kinds (``generate_suite``)."""
 
 
 def _place(shape: str, x: float, y: float, yaw: float) -> _Placed:
@@ -188,19 +190,24 @@ def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "simple
                    accept: Callable[[Case], bool] | None = None, max_tries: int = 100) -> list[Case]:
     """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``),
     ``simple-000``... (the same tight packing with 4-6 objects) or ``easy-000``... (3-6 objects,
-    ``generate_cluttered``). Case i depends only on (seed, i)."""
-    if kind not in ("adversarial", "simple", "easy"):
+    ``generate_cluttered``). Case i depends only on (seed, i): ``generate_case``."""
+    if kind not in KINDS:
         raise ValueError(f"kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
-    out = []
-    for i in range(n_cases):
-        rng = np.random.default_rng([seed, i])
-        if kind == "adversarial":
-            n = int(rng.integers(5, 12))
-            out.append(generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{i:03d}"))
-        elif kind == "simple":  # with 3 blocks the target is rarely boxed in: the filter needs more tries
-            n = int(rng.integers(4, 7))
-            out.append(generate_adversarial(rng, n, accept=accept, max_tries=4 * max_tries, name=f"simple-{i:03d}"))
-        else:
-            n = int(rng.integers(3, 7))
-            out.append(generate_cluttered(rng, n, accept=accept, max_tries=max_tries, name=f"easy-{i:03d}"))
-    return out
+    return [generate_case(seed, i, kind, accept, max_tries) for i in range(n_cases)]
+
+
+def generate_case(seed: int, index: int, kind: Literal["adversarial", "simple", "easy"] = "adversarial",
+                  accept: Callable[[Case], bool] | None = None, max_tries: int = 100) -> Case:
+    """Case ``index`` of ``generate_suite(seed, ..., kind)``, drawn from its own generator (seeded by
+    (seed, index)), so the cases of a suite can be generated in any order or in parallel."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
+    rng = np.random.default_rng([seed, index])
+    if kind == "adversarial":
+        n = int(rng.integers(5, 12))
+        return generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{index:03d}")
+    if kind == "simple":  # with 3 blocks the target is rarely boxed in: the filter needs more tries
+        n = int(rng.integers(4, 7))
+        return generate_adversarial(rng, n, accept=accept, max_tries=4 * max_tries, name=f"simple-{index:03d}")
+    n = int(rng.integers(3, 7))
+    return generate_cluttered(rng, n, accept=accept, max_tries=max_tries, name=f"easy-{index:03d}")

@@ -5,14 +5,17 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from more.infra.atomic import write_json
 from more.world.analytic_grasp import AnalyticGrasp
-from more.world.arrangements import generate_adversarial, generate_suite
+from more.infra.fanout import Fanout
+from more.world.arrangements import KINDS, generate_adversarial, generate_case, generate_suite
 from more.world.cases import Case, load_dir, save
 from more.world.grasp import GraspEvaluator
 from more.world.world import World
@@ -67,6 +70,39 @@ def generated_suite(seed: int, n_cases: int, kind: str, world: World, grasp: Gra
     return generate_suite(seed, n_cases, kind, accept=accept)
 
 
+@dataclass
+class _Generator:
+    seed: int
+    kind: str
+    world: World
+    accept: Callable[[Case], bool] | None
+
+
+def _start_generator(seed: int, kind: str) -> _Generator:
+    world = World()
+    accept = adversarial_filter(world, AnalyticGrasp()) if kind in ("adversarial", "simple") else None
+    return _Generator(seed, kind, world, accept)
+
+
+def _stop_generator(gen: _Generator) -> None:
+    gen.world.close()
+
+
+def _generate_one(gen: _Generator, index: int) -> Case:
+    return generate_case(gen.seed, index, gen.kind, accept=gen.accept)
+
+
+def generate_filtered(seed: int, n_cases: int, kind: str, workers: int | None = None) -> list[Case]:
+    """``generated_suite`` with the analytic filter, its cases shared out over ``workers`` local
+    processes (None: one per CPU). Each case depends only on (seed, index) and the filter rebuilds
+    its world for every layout, so the suite is the same for any worker count."""
+    workers = min(n_cases, workers or os.cpu_count() or 1) if kind != "easy" else 1  # easy: no physics
+    with Fanout("local", max(1, workers)).map(_generate_one, range(n_cases), _start_generator, (seed, kind),
+                                              _stop_generator, name=lambda i: f"{kind} case {i}") as done:
+        by_index = dict(done)
+    return [by_index[i] for i in range(n_cases)]
+
+
 def cases_from_dir(path: str) -> list[Case]:
     """Every ``*.txt`` case of a folder (``cases=dir cases.path=...``)."""
     if not path:
@@ -82,12 +118,15 @@ def paper_suite(folder: str = "simple") -> list[Case]:
     return load_dir(path)
 
 
-def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple: int = 0) -> list[Case]:
+def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple: int = 0,
+                    workers: int | None = None) -> list[Case]:
     """The generated benchmark suites (``cases=hard`` and ``cases=simple`` through ``suite``):
     ``adversarial`` cases filtered by ``adversarial_filter`` with the analytic evaluator (fixed, so
     the suite does not change with the grasp evaluator under test), then ``simple`` ones (filtered
-    the same way), then ``easy`` ones. Written to ``folder`` as case files with a manifest; a folder
-    already holding this suite is read instead of regenerating it."""
+    the same way), then ``easy`` ones, generated on ``workers`` processes (``generate_filtered``).
+    Written to ``folder`` as case files with a manifest; a folder already holding this suite is read
+    instead of regenerating it, and so is a sibling folder holding more cases of the same one kind
+    (case i is the same whatever the count: the robot stage's first 6 hard cases are the hard suite's)."""
     out = Path(folder)
     manifest = {"seed": seed, "adversarial": adversarial, "easy": easy, "generator": GENERATOR_VERSION}
     if simple:
@@ -95,11 +134,12 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple:
     mpath = out / "manifest.json"
     if mpath.is_file() and json.loads(mpath.read_text()) == manifest:
         return load_dir(out)
-    with World() as world:
-        grasp = AnalyticGrasp()
-        cases = generated_suite(seed, adversarial, "adversarial", world, grasp) if adversarial else []
-        cases += generated_suite(seed, simple, "simple", world, grasp) if simple else []
-        cases += generate_suite(seed, easy, "easy") if easy else []
+    cached = _cached_prefix(out.parent, manifest)
+    if cached is not None:
+        return cached
+    cases = generate_filtered(seed, adversarial, "adversarial", workers) if adversarial else []
+    cases += generate_filtered(seed, simple, "simple", workers) if simple else []
+    cases += generate_suite(seed, easy, "easy") if easy else []
     out.mkdir(parents=True, exist_ok=True)
     for stale in out.glob("*.txt"):
         stale.unlink()
@@ -109,10 +149,26 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple:
     return cases
 
 
+def _cached_prefix(parent: Path, manifest: dict) -> list[Case] | None:
+    """The first cases of a cached suite in ``parent`` of the same seed, generator and single kind as
+    ``manifest`` with at least as many cases, or None."""
+    counts = {k: int(manifest.get(k, 0)) for k in KINDS}
+    kinds = [k for k, n in counts.items() if n]
+    if len(kinds) != 1 or not parent.is_dir():
+        return None
+    kind, n = kinds[0], counts[kinds[0]]
+    for mpath in sorted(parent.glob("*/manifest.json")):
+        other = json.loads(mpath.read_text())
+        same = other.get("seed") == manifest["seed"] and other.get("generator") == manifest["generator"]
+        if same and int(other.get(kind, 0)) >= n and all(not other.get(k) for k in KINDS if k != kind):
+            return load_dir(mpath.parent)[:n]
+    return None
+
+
 def suite(kind: str, n: int, seed: int, folder: str) -> list[Case]:
     """``n`` generated cases of one kind (``cases=hard``: ``adversarial``, ``cases=simple``: ``simple``;
     ``easy`` also works), cached in ``folder`` like ``generated_cases``; case i is the same whatever ``n``."""
-    if kind not in ("adversarial", "simple", "easy"):
+    if kind not in KINDS:
         raise ValueError(f"suite kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
     count = {k: n if kind == k else 0 for k in ("adversarial", "simple", "easy")}
     return generated_cases(seed, count["adversarial"], count["easy"], folder, count["simple"])
