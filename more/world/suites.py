@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from more.infra.atomic import write_json
-from more.world.analytic_grasp import AnalyticGrasp
 from more.infra.fanout import Fanout
+from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import KINDS, generate_adversarial, generate_case, generate_suite
 from more.world.cases import Case, load_dir, save
 from more.world.grasp import GraspEvaluator
