@@ -1,6 +1,6 @@
 # @package _global_
-# The embedded profile: the whole pipeline on a 2-core CPU without a GPU in <= 30 minutes
-# (`make demo`), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
+# The embedded profile: the whole pipeline on a 2-core CPU without a GPU, sized for <= 30 minutes
+# (`make demo`; 29.8-41.1 min measured by the VM's hour, README), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
 profile_name: default
 collect_grasp:
   scenes: 120           # random scenes of 10 blocks, 40 grasps each, on 2 workers
