@@ -110,7 +110,10 @@ def _table_section(tcfg, evaluate: Path, quoted: dict, name: str, kind: str, out
 
 def _targets(suite: Path) -> list[str]:
     rows = _checks(must_reach(suite)) or [("(MCTS-50, MORE-10/50 or PPN runs missing)", "-", "-")]
-    return [f"## The claim (issues 6 and 17) on `{suite}`\n",
+    return [f"## The claim (issues 6, 17 and 28) on `{suite}`\n",
+            "Every case counts: actions are compared over every case both runs played, a solved trial counting "
+            "its actions and an unsolved one its actions so far plus the action cap (`max_actions`), and a "
+            "planner passes a comparison only at no lower completion.\n",
             to_markdown(pd.DataFrame(rows, columns=["target", "met", "ours"])), ""]
 
 

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from more.evaluation.metrics import per_case
-from more.evaluation.results import RunDir, find_runs, paired_difference, pick
+from more.evaluation.metrics import counted_actions, identical_trials, per_case, unsolved_cases
+from more.evaluation.results import Paired, RunDir, find_runs, paired_difference, pick
 from more.robot.scene import perception_summary
 from reports import paper
 
@@ -22,16 +22,23 @@ def table_runs(suite_dir: Path, budget: int | None) -> list[RunDir]:
     return [r for r in out if r is not None]
 
 
-def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple], time: str = "time_s") -> pd.DataFrame:
-    """``source, method, actions, time_s, completion, grasp_success, cases, trials, unsolved``: ours
-    first, then the paper's quoted rows. ``time``: the summary column shown as time (``plan_s`` for
-    Table III, which reports planning only)."""
+def results_table(runs: Sequence[RunDir], quoted: Mapping[str, tuple], time: str = "time_s",
+                  cap: int | None = None) -> pd.DataFrame:
+    """``source, method, actions, counted, cap, time_s, completion, grasp_success, cases, trials, unsolved,
+    identical``: ours first, then the paper's quoted rows. ``actions`` is the reference's figure (a case
+    with no success left out); ``counted`` counts every case (``counted_actions``, an unsolved trial
+    charged ``cap``; None: the run's own ``action_cap``); ``unsolved``: cases with an unsolved trial;
+    ``identical``: N when each case's N trials are identical (``identical_trials``), else 0. ``time``:
+    the summary column shown as time (``plan_s`` for Table III, which reports planning only)."""
     rows = []
     for run in runs:
-        s = run.summary()
-        rows.append(dict(source="ours", method=run.label, actions=s["actions_per_case"], time_s=s[time],
+        s, episodes = run.summary(), run.episodes()
+        charge = run.action_cap() if cap is None else cap
+        rows.append(dict(source="ours", method=run.label, actions=s["actions_per_case"],
+                         counted=float(counted_actions(episodes, charge).mean()), cap=charge, time_s=s[time],
                          completion=s["completion"], grasp_success=s["grasp_success"], cases=int(s["cases"]),
-                         trials=int(s["trials"]), unsolved=int(s["cases_unsolved"])))
+                         trials=int(s["trials"]), unsolved=len(unsolved_cases(episodes)),
+                         identical=identical_trials(episodes)))
     for method, values in quoted.items():
         rows.append(dict(source="paper", method=method, **dict(zip(paper.COLUMNS, values, strict=True))))
     return pd.DataFrame(rows)
@@ -44,15 +51,24 @@ def to_markdown(cells: pd.DataFrame) -> str:
 
 
 def markdown(table: pd.DataFrame) -> str:
-    """A GitHub table: actions 2 decimals, time in s, percentages; missing values as '-'."""
+    """A GitHub table: actions 2 decimals (the reference's, then every case counted), completion and
+    the number of cases with an unsolved trial beside them, time in s, percentages; ``N identical
+    trials`` where every case's trials are identical (one sample per case, not N); missing values as '-'."""
+    ours = table[table["source"] == "ours"]
+    caps = sorted({int(c) for c in ours["cap"]}) if "cap" in ours else []
+    counted = "counted actions" + (f" (unsolved trial +{'/'.join(map(str, caps))})" if caps else "")
     rows = []
     for r in table.itertuples():
-        size = f"{int(r.cases)} x {int(r.trials)}" + (f" ({int(r.unsolved)} unsolved)" if r.unsolved else "") \
-            if r.source == "ours" else "-"
+        mine = r.source == "ours"
+        size = (f"{int(r.cases)} x {int(r.trials)}" + (" identical trials" if r.identical else "")) if mine else "-"
         rows.append({"": r.source, "method": r.method, "actions": _num(r.actions, "{:.2f}"),
-                     "time": _num(r.time_s, "{:.2f} s"), "completion": _num(r.completion, "{:.1%}"),
-                     "grasp success": _num(r.grasp_success, "{:.1%}"), "cases x trials": size})
-    columns = ["", "method", "actions", "time", "completion", "grasp success", "cases x trials"]
+                     counted: _num(r.counted, "{:.2f}") if mine else "-",
+                     "completion": _num(r.completion, "{:.1%}"),
+                     "unsolved cases": str(int(r.unsolved)) if mine else "-",
+                     "time": _num(r.time_s, "{:.2f} s"), "grasp success": _num(r.grasp_success, "{:.1%}"),
+                     "cases x trials": size})
+    columns = ["", "method", "actions", counted, "completion", "unsolved cases", "time", "grasp success",
+               "cases x trials"]
     return to_markdown(pd.DataFrame(rows, columns=columns)) + "\n"
 
 
@@ -69,47 +85,77 @@ def _num(v, fmt: str) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else fmt.format(v)
 
 
-def must_reach(suite_dir: Path) -> list[tuple[str, bool | None, str]]:
-    """The claim of the paper on one suite, as issues 6 and 17 state it: (claim, met or None when a
-    run is missing, the numbers). Actions are compared case by case (paired, with the standard error
-    of the mean difference); times are ratios of the runs' mean seconds per case."""
+def must_reach(suite_dir: Path, cap: int | None = None) -> list[tuple[str, bool | None, str]]:
+    """The claim of the paper on one suite, as issues 6, 17 and 28 state it: (claim, met or None when
+    a run is missing, the numbers). Actions are compared case by case over every case (paired, with
+    the standard error of the mean difference), an unsolved trial counted as its actions plus the
+    action cap (``paired_difference``; ``cap`` None: the runs' own), and a comparison holds only at
+    at least the other run's completion; times are ratios of the same runs' mean seconds per case."""
     runs = find_runs(suite_dir)
     mcts50, more10, more50 = pick(runs, "mcts", 50), pick(runs, "more", 10), pick(runs, "more", 50)
     out: list[tuple[str, bool | None, str]] = []
 
-    def paired(run: RunDir) -> tuple[float, float, str]:
-        d, se, n = paired_difference(run, mcts50)
-        a, b = run.summary()["actions_per_case"], mcts50.summary()["actions_per_case"]
-        return d, se, f"{a:.2f} vs {b:.2f}; paired difference {d:+.2f} +- {se:.2f} (SE) over {n} cases"
+    def paired(run: RunDir, claim: str, se_factor: float) -> tuple[str, bool, str]:
+        p = paired_difference(run, mcts50, cap)
+        return claim, p.no_more_actions(se_factor), _paired_text(p, run, mcts50)
 
     def ratio(run: RunDir, most: float) -> tuple[str, bool, str]:
         a, b = run.summary()["time_s"], mcts50.summary()["time_s"]
         return (f"{run.label} time <= {most} x MCTS-50", bool(a / b <= most),
                 f"{a:.2f} s vs {b:.2f} s = {a / b:.2f} x")
 
+    def complete(run: RunDir) -> tuple[str, bool, str]:
+        episodes = run.episodes()
+        per = per_case(episodes)
+        return (f"{run.label} completes every case (100 %)", bool((per["completion"] == 1).all()),
+                f"{per['completion'].mean():.1%} completion over {len(per)} cases x {int(per['trials'].max())}; "
+                f"unsolved: {_cases(unsolved_cases(episodes))}")
+
     if mcts50 and more10:
-        d, se, numbers = paired(more10)
-        out.append(("MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors)",
-                    bool(d <= (2 * se if not math.isnan(se) else 0.0)), numbers))
+        out.append(paired(more10, "MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors; "
+                          "every case counted, at least MCTS-50's completion)", 2.0))
         out.append(ratio(more10, 0.3))
+    if more10:
+        out.append(complete(more10))
     if mcts50 and more50:
-        d, se, numbers = paired(more50)
-        out.append(("MORE-50 equal or fewer actions than MCTS-50", bool(more50.summary()["actions_per_case"]
-                                                                     <= mcts50.summary()["actions_per_case"]),
-                    numbers))
+        out.append(paired(more50, "MORE-50 no more actions than MCTS-50 (every case counted, at least MCTS-50's "
+                          "completion)", 0.0))
         out.append(ratio(more50, 0.5))
+    if more50:
+        out.append(complete(more50))
     ppn = pick(runs, "ppn")
     if ppn:
         s = ppn.summary()
         ref = paper.TABLE_I["PPN"]
         out.append(("PPN alone: <= 4.0 actions per case and >= 95 % completion (paper: "
                     f"{ref[0]:.2f} / {ref[2]:.0%})", bool(s["actions_per_case"] <= 4.0 and s["completion"] >= 0.95),
-                    f"{s['actions_per_case']:.2f} actions, {s['completion']:.1%} completion"))
+                    f"{s['actions_per_case']:.2f} actions, {s['completion']:.1%} completion; unsolved: "
+                    f"{_cases(unsolved_cases(ppn.episodes()))}"))
         times = {r.label: r.summary()["time_s"] for r in runs}
         fastest = min(times, key=times.__getitem__)
         out.append(("PPN fastest", fastest == "PPN",
                     ", ".join(f"{k} {v:.2f} s" for k, v in sorted(times.items(), key=lambda kv: kv[1]))))
     return out
+
+
+def _paired_text(p: Paired, a: RunDir, b: RunDir) -> str:
+    """Both sides' counted actions, completion and unsolved cases, then the paired difference."""
+    def side(run: RunDir, actions: float, completion: float, unsolved: tuple[str, ...]) -> str:
+        same = identical_trials(run.episodes())
+        return (f"{run.label} {actions:.2f} actions, {completion:.1%} completion, unsolved: {_cases(unsolved)}"
+                + (f", {same} identical trials" if same else ""))
+    return (f"{side(a, p.actions_a, p.completion_a, p.unsolved_a)} vs "
+            f"{side(b, p.actions_b, p.completion_b, p.unsolved_b)}; "
+            f"paired difference {p.mean:+.2f} +- {p.se:.2f} (SE) over {p.n} cases, an unsolved trial counted as its "
+            f"actions + {p.cap}")
+
+
+def _cases(names: Sequence[str], most: int = 8) -> str:
+    """Case names for a claim's text: ``none``, or the first ``most`` and how many more."""
+    if not names:
+        return "none"
+    shown = ", ".join(names[:most])
+    return shown + (f" and {len(names) - most} more" if len(names) > most else "")
 
 
 def no_push_endings(roots: Sequence[Path]) -> int:

@@ -212,7 +212,7 @@ def _raster_overlap(case: Case, px: float = 0.00025) -> int:
     return int(counts.max())
 
 
-def _check_generated(case: Case, gap: float) -> None:
+def _check_generated(case: Case, gap: float, margin: float = 0.03) -> None:
     objs = case.objects
     assert case.target_index == 0 and _is_blue(objs[0])
     others = [tuple(round(c * 255) for c in o.rgb) for o in objs[1:]]
@@ -222,8 +222,8 @@ def _check_generated(case: Case, gap: float) -> None:
     for o in objs:
         assert o.position[2] == arrangements.REST_Z and o.euler[:2] == (0.0, 0.0)
         pts = np.concatenate(footprints.footprint(o))
-        assert pts[:, 0].min() >= x0 + 0.03 and pts[:, 0].max() <= x1 - 0.03
-        assert pts[:, 1].min() >= y0 + 0.03 and pts[:, 1].max() <= y1 - 0.03
+        assert pts[:, 0].min() >= x0 + margin and pts[:, 0].max() <= x1 - margin
+        assert pts[:, 1].min() >= y0 + margin and pts[:, 1].max() <= y1 - margin
     for a, b in itertools.combinations(objs, 2):
         assert footprints.footprint_distance(a, b) >= gap - 1e-9
     assert _raster_overlap(case) == 1
@@ -244,14 +244,21 @@ def test_adversarial_suite_is_valid_and_tight() -> None:
     for case in suite:
         objs = case.objects
         assert 5 <= len(objs) <= 11
-        _check_generated(case, gap=0.001)
+        edge = int(case.name[-3:]) % 2 == 1  # odd cases: the target by the table's edge
+        _check_generated(case, gap=0.001, margin=arrangements.EDGE_MARGIN if edge else arrangements.MARGIN)
         # every object slid in until it met an earlier one at its drawn gap (1-4 mm, 0.1 mm tolerance)
         for i in range(1, len(objs)):
             nearest = min(footprints.footprint_distance(objs[i], objs[j]) for j in range(i))
             assert 0.001 - 1e-9 <= nearest <= 0.004 + 1e-4 + 1e-9
         touching = [o for o in objs[1:] if footprints.footprint_distance(objs[0], o) <= 0.004 + 1e-4]
         assert len(touching) >= 3  # the target is surrounded, not merely near one neighbour
-        assert math.dist(case.target.position[:2], WORKSPACE.center) <= 0.04
+        (x0, x1), (y0, y1), _ = WORKSPACE.bounds
+        x, y = case.target.position[:2]
+        to_edge = min(x - x0, x1 - x, y - y0, y1 - y)
+        if edge:  # within one 10 cm push of a side
+            assert arrangements.EDGE[0] - 1e-9 <= to_edge <= arrangements.EDGE[1] + 1e-9
+        else:
+            assert math.dist(case.target.position[:2], WORKSPACE.center) <= 0.04
 
 
 def test_generators_are_seeded() -> None:

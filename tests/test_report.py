@@ -4,14 +4,25 @@ report folder with its figures (no stage output needed)."""
 
 from __future__ import annotations
 
+import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
 import pytest
 from hydra import compose, initialize_config_dir
 
-from more.evaluation.results import ablation_table, best_grasp, find_runs, grasp_table, paired_difference, pick
+from more.evaluation.metrics import counted_actions, identical_trials, per_case, unsolved_cases
+from more.evaluation.results import (
+    Paired,
+    ablation_table,
+    best_grasp,
+    find_runs,
+    grasp_table,
+    paired_difference,
+    pick,
+)
 from reports import paper
 from reports.build import build
 from reports.tables import lifelong_markdown, lifelong_table, markdown, must_reach, results_table, table_runs
@@ -19,13 +30,18 @@ from reports.tables import lifelong_markdown, lifelong_table, markdown, must_rea
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _episodes(planner: str, budget: int, rows: list[tuple[str, int, int, int, float]]) -> pd.DataFrame:
-    """rows: (case, completed, actions, grasp attempts, seconds); one success per completed trial."""
+def _episodes(planner: str, budget: int, rows: list[tuple]) -> pd.DataFrame:
+    """rows: (case, completed, actions, grasp attempts, seconds[, executed actions]); one success per
+    completed trial. With the sixth item the frame has episodes.csv's ``reason`` and ``actions`` columns."""
     out = []
-    for k, (case, done, actions, attempts, secs) in enumerate(rows):
-        out.append(dict(case=case, trial=k, seed=k, planner=planner, budget=budget, completed=done,
-                        num_actions=actions, num_pushes=actions - attempts, grasp_attempts=attempts,
-                        grasp_successes=done, plan_s=secs * 0.9, exec_s=secs * 0.1, total_s=secs))
+    for k, (case, done, actions, attempts, secs, *trace) in enumerate(rows):
+        row = dict(case=case, trial=k, seed=k, planner=planner, budget=budget, completed=done,
+                   num_actions=actions, num_pushes=actions - attempts, grasp_attempts=attempts,
+                   grasp_successes=done, plan_s=secs * 0.9, exec_s=secs * 0.1, total_s=secs)
+        if trace:
+            row.update(reason="grasped" if done else "action_cap", decisions=actions - attempts, simulations=0,
+                       actions=trace[0])
+        out.append(row)
     return pd.DataFrame(out)
 
 
@@ -63,9 +79,14 @@ def test_table_recomputes_every_number_from_episodes(hard):
     assert ours.loc["PPN", "actions"] == pytest.approx(11.5) and ours.loc["PPN", "completion"] == 0.75
     assert ours.loc["MORE-50", "grasp_success"] == pytest.approx(0.75)
     assert table.loc["MORE-50"].iloc[1]["source"] == "paper" and table.loc["MCTS-50"].iloc[1]["time_s"] == 208.0
+    # every case counted: PPN's A (6 + 15 + cap 15) / 2 = 18, B 2 -> 10.0; one case with an unsolved trial
+    assert ours.loc["PPN", "counted"] == pytest.approx(10.0) and ours.loc["PPN", "unsolved"] == 1
+    assert ours.loc["MCTS-50", "counted"] == pytest.approx(3.0) and ours.loc["MCTS-50", "identical"] == 0
     text = markdown(results_table(runs, paper.TABLE_I))
-    assert "| ours | MCTS-50 | 3.00 | 10.50 s | 100.0% | 83.3% | 2 x 2 |" in text
-    assert "| paper | MORE-50 | 2.61 | 82.00 s | 100.0% | 99.2% | - |" in text
+    assert "| method | actions | counted actions (unsolved trial +15) | completion | unsolved cases | time |" in text
+    assert "| ours | MCTS-50 | 3.00 | 3.00 | 100.0% | 0 | 10.50 s | 83.3% | 2 x 2 |" in text
+    assert "| ours | PPN | 11.50 | 10.00 | 75.0% | 1 | 0.60 s | 100.0% | 2 x 2 |" in text
+    assert "| paper | MORE-50 | 2.61 | - | 100.0% | - | 82.00 s | 99.2% | - |" in text
 
 
 def test_table_falls_back_to_the_largest_budget(hard):
@@ -74,20 +95,126 @@ def test_table_falls_back_to_the_largest_budget(hard):
 
 
 def test_targets_are_judged_from_the_same_numbers(hard):
-    d, se, n = paired_difference(pick(find_runs(hard), "more", 10), pick(find_runs(hard), "mcts", 50))
-    assert (d, n) == (pytest.approx(-0.5), 2) and se == pytest.approx(0.5)  # A: 3 - 4, B: 2 - 2
+    p = paired_difference(pick(find_runs(hard), "more", 10), pick(find_runs(hard), "mcts", 50))
+    assert (p.mean, p.n, p.se) == (pytest.approx(-0.5), 2, pytest.approx(0.5))  # A: 3 - 4, B: 2 - 2
+    assert tuple(p) == (p.mean, p.se, p.n) and (p.completion_a, p.completion_b, p.cap) == (1.0, 1.0, 15)
     checks = {claim: (met, numbers) for claim, met, numbers in must_reach(hard)}
-    met, numbers = checks["MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors)"]
-    assert met is True and numbers.endswith("paired difference -0.50 +- 0.50 (SE) over 2 cases")
+    met, numbers = checks[MORE10_CLAIM]
+    assert met is True and numbers == (
+        "MORE-10 2.50 actions, 100.0% completion, unsolved: none vs MCTS-50 3.00 actions, 100.0% completion, "
+        "unsolved: none; paired difference -0.50 +- 0.50 (SE) over 2 cases, an unsolved trial counted as its "
+        "actions + 15")
     met, numbers = checks["MORE-10 time <= 0.3 x MCTS-50"]
     assert met is True and numbers == "1.50 s vs 10.50 s = 0.14 x"
     met, numbers = checks["MORE-50 time <= 0.5 x MCTS-50"]
     assert met is True and numbers == "5.00 s vs 10.50 s = 0.48 x"
-    met, numbers = checks["MORE-50 equal or fewer actions than MCTS-50"]  # A 5 - 4, B 2 - 2
-    assert met is False and numbers == "3.50 vs 3.00; paired difference +0.50 +- 0.50 (SE) over 2 cases"
+    met, numbers = checks[MORE50_CLAIM]  # A 5 - 4, B 2 - 2
+    assert met is False and numbers.endswith("paired difference +0.50 +- 0.50 (SE) over 2 cases, an unsolved "
+                                             "trial counted as its actions + 15")
+    for label in ("MORE-10", "MORE-50"):
+        assert checks[f"{label} completes every case (100 %)"] == (
+            True, "100.0% completion over 2 cases x 2; unsolved: none")
     assert checks["PPN fastest"][0] is True
     met, numbers = checks["PPN alone: <= 4.0 actions per case and >= 95 % completion (paper: 3.68 / 100%)"]
-    assert met is False and numbers == "11.50 actions, 75.0% completion"
+    assert met is False and numbers == "11.50 actions, 75.0% completion; unsolved: A"
+
+
+MORE10_CLAIM = ("MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors; every case counted, "
+                "at least MCTS-50's completion)")
+MORE50_CLAIM = "MORE-50 no more actions than MCTS-50 (every case counted, at least MCTS-50's completion)"
+
+
+def _suite(root: Path, runs: dict[tuple[str, int], list[tuple]]) -> Path:
+    for (planner, budget), rows in runs.items():
+        _write(root, planner, budget, rows)
+    return root
+
+
+def test_counted_actions_charge_the_cap_to_every_unsolved_trial():
+    eps = _episodes("more", 10, [("A", 1, 3, 1, 1.0), ("A", 0, 3, 0, 1.0), ("B", 0, 3, 0, 1.0), ("C", 1, 2, 1, 1.0)])
+    # A: (3 + (3 + 15)) / 2; B: unsolved at 3 actions with cap 15 counts 18; C solved: its 2
+    assert counted_actions(eps).to_dict() == {"A": 10.5, "B": 18.0, "C": 2.0}
+    assert counted_actions(eps, cap=10).to_dict() == {"A": 8.0, "B": 13.0, "C": 2.0}
+    assert unsolved_cases(eps) == ["A", "B"]
+    assert per_case(eps)["actions"].isna().tolist() == [False, True, False]  # the reference's figure drops B
+
+
+def test_a_planted_unsolved_case_turns_no_more_actions_from_yes_to_no(tmp_path):
+    mcts = [("A", 1, 4, 1, 8.0), ("B", 1, 3, 1, 8.0), ("C", 1, 3, 1, 8.0)]
+    solved = _suite(tmp_path / "solved", {("mcts", 50): mcts, ("more", 50): [
+        ("A", 1, 3, 1, 1.0), ("B", 1, 3, 1, 1.0), ("C", 1, 3, 1, 1.0)]})
+    # the same actions everywhere, but C left unsolved after its 3 actions
+    planted = _suite(tmp_path / "planted", {("mcts", 50): mcts, ("more", 50): [
+        ("A", 1, 3, 1, 1.0), ("B", 1, 3, 1, 1.0), ("C", 0, 3, 0, 1.0)]})
+    yes = paired_difference(pick(find_runs(solved), "more", 50), pick(find_runs(solved), "mcts", 50))
+    no = paired_difference(pick(find_runs(planted), "more", 50), pick(find_runs(planted), "mcts", 50))
+    assert yes.no_more_actions() and yes.mean == pytest.approx(-1 / 3) and yes.n == 3
+    # C counts 3 + 15 = 18 against MCTS-50's 3: (-1 + 0 + 15) / 3 over all 3 cases (not -0.5 over 2)
+    assert no.n == 3 and no.mean == pytest.approx(14 / 3) and no.actions_a == pytest.approx((3 + 3 + 18) / 3)
+    assert not no.no_more_actions() and not no.no_more_actions(se_factor=2.0)
+    assert no.unsolved_a == ("C",) and no.unsolved_b == () and no.completion_a == pytest.approx(2 / 3)
+    before = {c: m for c, m, _ in must_reach(solved)}
+    after = {c: (m, numbers) for c, m, numbers in must_reach(planted)}
+    assert before[MORE50_CLAIM] is True and after[MORE50_CLAIM][0] is False
+    assert "MORE-50 8.00 actions, 66.7% completion, unsolved: C vs MCTS-50 3.33 actions" in after[MORE50_CLAIM][1]
+    assert before["MORE-50 completes every case (100 %)"] is True
+    assert after["MORE-50 completes every case (100 %)"] == (False, "66.7% completion over 3 cases x 1; unsolved: C")
+    assert after["MORE-50 time <= 0.5 x MCTS-50"][0] is True  # the time rows: the same runs, unchanged
+
+
+def test_a_planner_with_lower_completion_never_passes(tmp_path):
+    # cap 2: MORE-10's failed A counts 1 + 2 = 3 against MCTS-50's solved 9, far fewer, yet it failed a case
+    suite = _suite(tmp_path, {("mcts", 50): [("A", 1, 9, 1, 8.0), ("B", 1, 2, 1, 8.0)],
+                              ("more", 10): [("A", 0, 1, 0, 1.0), ("B", 1, 2, 1, 1.0)]})
+    p = paired_difference(pick(find_runs(suite), "more", 10), pick(find_runs(suite), "mcts", 50), cap=2)
+    assert p.mean == pytest.approx(-3.0) and p.cap == 2 and p.completion_a == 0.5 and p.completion_b == 1.0
+    assert not p.no_more_actions(2.0) and not p.no_more_actions(100.0)
+    assert {c: m for c, m, _ in must_reach(suite, cap=2)}[MORE10_CLAIM] is False
+    for mean, se in [(-5.0, 0.1), (0.0, 0.0), (1.0, 10.0), (-1.0, math.nan)]:
+        lower = Paired("a", "b", mean, se, 3, 2.0, 3.0, 0.9, 1.0, ("x",), (), 15)
+        assert not lower.no_more_actions(2.0) and not lower.no_more_actions(0.0)
+        assert replace(lower, completion_a=1.0).no_more_actions(2.0) == (mean <= 2.0 * (0.0 if math.isnan(se) else se))
+
+
+def test_identical_trials_are_detected_and_reported(tmp_path):
+    suite = _suite(tmp_path, {
+        ("mcts", 50): [("A", 1, 2, 1, 8.0, "p 1 2 3 4;g 5 6 0"), ("A", 1, 2, 1, 8.0, "p 9 9 9 9;g 5 6 0"),
+                       ("B", 1, 1, 1, 8.0, "g 1 1 0"), ("B", 1, 1, 1, 8.0, "g 1 1 0")],
+        ("more", 10): [("A", 1, 2, 1, 1.0, "p 1 2 3 4;g 5 6 0"), ("A", 1, 2, 1, 1.0, "p 1 2 3 4;g 5 6 0"),
+                       ("B", 1, 1, 1, 1.0, "g 1 1 0"), ("B", 1, 1, 1, 1.0, "g 1 1 0")]})
+    more10, mcts50 = pick(find_runs(suite), "more", 10), pick(find_runs(suite), "mcts", 50)
+    assert identical_trials(more10.episodes()) == 2 and identical_trials(mcts50.episodes()) == 0  # A's pushes differ
+    same_trace = more10.episodes().assign(completed=[1, 0, 1, 1])  # the same actions, another outcome
+    assert identical_trials(same_trace) == 0
+    assert identical_trials(more10.episodes().iloc[[0, 2]]) == 0  # one trial per case: nothing repeated
+    assert identical_trials(more10.episodes().drop(columns="actions")) == 0  # nothing to tell trials apart by
+    text = markdown(results_table([more10, mcts50], {}))
+    assert "| ours | MORE-10 | 1.50 | 1.50 | 100.0% | 0 | 1.00 s | 100.0% | 2 x 2 identical trials |" in text
+    assert "| ours | MCTS-50 | 1.50 | 1.50 | 100.0% | 0 | 8.00 s | 100.0% | 2 x 2 |" in text
+    numbers = {c: n for c, _, n in must_reach(suite)}[MORE10_CLAIM]
+    assert numbers.startswith("MORE-10 1.50 actions, 100.0% completion, unsolved: none, 2 identical trials vs "
+                              "MCTS-50 1.50 actions, 100.0% completion, unsolved: none; ")
+
+
+def test_runs_of_other_cases_or_caps_are_not_compared(tmp_path):
+    suite = _suite(tmp_path, {("mcts", 50): [("A", 1, 2, 1, 8.0), ("B", 1, 2, 1, 8.0)],
+                              ("more", 10): [("A", 1, 2, 1, 1.0), ("C", 1, 2, 1, 1.0)]})
+    more10, mcts50 = pick(find_runs(suite), "more", 10), pick(find_runs(suite), "mcts", 50)
+    with pytest.raises(ValueError, match=r"MORE-10 \(.*more-10\) and MCTS-50 \(.*mcts-50\) played other cases: "
+                                         r"only MORE-10: \['C'\], only MCTS-50: \['B'\]"):
+        paired_difference(more10, mcts50)
+    with pytest.raises(ValueError, match="played other cases"):
+        must_reach(suite)
+    # the cap each run played under comes from its resume log's settings
+    _write(tmp_path / "capped", "more", 10, [("A", 0, 10, 0, 1.0)])
+    _write(tmp_path / "capped", "mcts", 50, [("A", 0, 15, 0, 1.0)])
+    header = {"stamp": "x", "settings": {"config": {"episode": {"max_actions": 10}}}}
+    (tmp_path / "capped" / "more-10" / "episodes.jsonl").write_text(json.dumps(header) + "\n")
+    capped, plain = pick(find_runs(tmp_path / "capped"), "more", 10), pick(find_runs(tmp_path / "capped"), "mcts", 50)
+    assert capped.action_cap() == 10 and plain.action_cap() == 15
+    with pytest.raises(ValueError, match="action cap of 10"):
+        paired_difference(capped, plain)
+    assert paired_difference(capped, plain, cap=15).mean == pytest.approx((10 + 15) - (15 + 15))
 
 
 def test_ablation_table_joins_main_runs_fractions_and_depths(hard, tmp_path):
@@ -139,8 +266,9 @@ def test_report_folder_from_hand_made_runs(hard, tmp_path):
                  "table2.md", "ablation.md"):
         assert (out / name).stat().st_size > 0, name
         assert name in report or name.endswith(".md")
-    assert "| ours | MCTS-50 | 1.00 | 0.50 s |" in (out / "table2.md").read_text()
-    assert "go-PGN (quoted) | 2.77 | - | 99.0% | 90.0%" in report
+    assert "| ours | MCTS-50 | 1.00 | 1.00 | 100.0% | 0 | 0.50 s |" in (out / "table2.md").read_text()
+    assert "## The claim (issues 6, 17 and 28)" in report and "Every case counts" in report
+    assert "go-PGN (quoted) | 2.77 | - | 99.0% | - | - | 90.0%" in report
     assert "Table III: the robot stage" in report and "No robot-stage runs" in report
     assert "## Lifelong rounds" in report and "*Placeholder:*" in report and not (out / "lifelong.md").exists()
 

@@ -82,5 +82,8 @@ def test_expansion_order_and_final_choice_of_more():
     root = Node(step=Step(state="s"), depth=0, untried=["c"])
     root.children["a"] = Node(step=Step(state="sa"), depth=1, action="a", parent=root, prior=0.3, returns=[0.4])
     root.children["b"] = Node(step=Step(state="sb"), depth=1, action="b", parent=root, prior=0.9, returns=[-1.0])
+    root.untried = ["c", "d"]
+    prior = {"a": 0.3, "b": 0.9, "c": 0.3, "d": 5.0}.__getitem__
     scores = prior_plus_best_return(root, prior)
-    assert scores == {"a": pytest.approx(0.7), "b": pytest.approx(0.9), "c": pytest.approx(0.3)}
+    assert scores == {"a": pytest.approx(0.7), "b": pytest.approx(0.9)}, \
+        "only simulated pushes compete: an unexpanded one never does, however high its prior"

@@ -166,3 +166,39 @@ def test_graspable_children_are_not_sampled_in_parallel_either():
     prior = ConstantPrior({"a": 0.9, "b": 0.8})
     search(m, m.start(), SearchConfig(budget=8, early_stop=False, max_depth=3), np.random.default_rng(0), prior)
     assert "sa" not in m.sampled and "sb" in m.sampled
+
+
+@pytest.mark.parametrize("concurrency", [2, 3])
+def test_parallel_more_never_returns_an_unsimulated_action(concurrency):
+    # random trees under MORE's rules, early stop on: searches that stop with expansions in flight
+    # (given back to untried) must still execute a simulated root action
+    truncated = 0
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        names = [f"s{k}" for k in range(int(rng.integers(3, 7)))]
+        edges = {"s": [(a, "s" + a) for a in names]}
+        rewards = {"s" + a: float(rng.choice([0.0, 0.1, 0.2, GRASPABLE], p=[0.3, 0.3, 0.3, 0.1])) for a in names}
+        for a in names:
+            edges["s" + a] = [(a + "x", "s" + a + "x")]
+            rewards["s" + a + "x"] = float(rng.choice([0.1, GRASPABLE]))
+        prior = ConstantPrior({a: float(v) for a, v in zip(names, rng.uniform(0, 1.2, len(names)), strict=True)})
+        m = BatchedTreeModel(edges, rewards, concurrency=concurrency)
+        res = search(m, m.start(), SearchConfig(budget=8, **{**MORE, "early_stop": True}), rng, prior)
+        truncated += bool(m.cancelled)
+        assert res.action is None or res.action in res.root.children, f"seed {seed}: {res.action} never simulated"
+        assert_consistent(res)
+    assert truncated, "some searches stopped with transitions in flight"
+
+
+@pytest.mark.parametrize("concurrency", [1, 2])
+def test_widening_searches_on_until_a_grasp_is_in_reach(concurrency):
+    # the prior's favourite a leads nowhere; b, which it ranks low, reaches a graspable state
+    m = BatchedTreeModel(edges={"s": [("a", "sa"), ("b", "sb")], "sa": [("x", "sax")], "sb": [("y", "sby")]},
+                         rewards={"sa": 0.1, "sax": 0.1, "sb": 0.1, "sby": GRASPABLE}, concurrency=concurrency)
+    prior = ConstantPrior({"a": 0.5, "b": 0.3, "x": 0.5, "y": 0.5})
+    narrow = search(m, m.start(), SearchConfig(budget=1, **MORE), np.random.default_rng(0), prior)
+    assert narrow.action == "a" and narrow.stats.iterations == 1
+    wide = search(m, m.start(), SearchConfig(budget=1, **MORE, widen_below=0.5, max_budget=9),
+                  np.random.default_rng(0), prior)
+    assert wide.action == "b" and wide.stats.iterations == 2
+    assert_consistent(wide)

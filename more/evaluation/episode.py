@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from more.planning.memory import EpisodeMemory
 from more.planning.model import PlanningModel
 from more.planning.planners import Planner
 from more.search.types import Node, SearchResult
@@ -54,6 +55,9 @@ class Episode:
         decisions: searches run; simulations: transitions they simulated.
         actions: the executed actions, ``p r0 c0 r1 c1`` (push, pixels) or ``g r c i`` (grasp at pixel
             (r, c), orientation i), separated by ``;``.
+        faults: the push rule's verdict on each executed push (``more.world.push_rule``; ``-`` for a
+            valid one), separated by ``;``: a ``block_off_table`` here is a push planning would
+            have rejected.
     """
 
     case: str
@@ -73,6 +77,7 @@ class Episode:
     decisions: int
     simulations: int
     actions: str = ""
+    faults: str = ""
 
     def row(self) -> dict:
         return asdict(self)
@@ -93,11 +98,13 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
     rng = np.random.default_rng(seed)
     execution.load(case)
     planning.load(case)
-    model = PlanningModel(planning, planning_grasp or grasp, rng, observer=_search_timeline(rec))
+    memory = EpisodeMemory()
+    model = PlanningModel(planning, planning_grasp or grasp, rng, observer=_search_timeline(rec), memory=memory)
     t0 = time.perf_counter()
     plan_s = 0.0
     pushes = attempts = successes = decisions = simulations = 0
     trace: list[str] = []
+    faults: list[str] = []  # the push rule's verdict on each executed push (more.world.push_rule)
     reason = "action_cap"
     step = 0
     for step in range(config.max_actions):
@@ -131,7 +138,9 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
                 break
             continue
         t_plan = time.perf_counter()
-        result = planner.plan(model, execution.snapshot(), rng, obs)
+        here = execution.snapshot()
+        memory.visit(here.positions())
+        result = planner.plan(model, here, rng, obs)
         plan_s += time.perf_counter() - t_plan
         if on_search is not None:
             on_search(step, result)
@@ -146,12 +155,14 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
         trace.append(f"p {push.start[0]} {push.start[1]} {push.end[0]} {push.end[1]}")
         rec.log_push(push.start, push.end, step)
         rec.log_push_path(*push.to_world(execution.workspace), planning.config.push_z, step)
+        memory.executing(here.positions(), push)
         out = execution.push(*push.to_world(execution.workspace))
         pushes += 1
-        if not out.valid and out.reason == "blowup":
+        faults.append(out.fault)
+        if out.fault == "blowup":
             reason = "blowup"
             break
-        if execution.target_index in execution.outside():
+        if out.fault == "target_off_table" or execution.target_index in execution.outside():
             reason = "target_lost"
             break
     else:
@@ -161,7 +172,7 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
     total = time.perf_counter() - t0
     return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
                    pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations,
-                   ";".join(trace))
+                   ";".join(trace), ";".join(f or "-" for f in faults))
 
 
 def _log_world(rec: Recorder | NullRecorder, execution: World, step: int) -> None:

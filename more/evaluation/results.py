@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from more.evaluation.metrics import per_case, summarise
+from more.evaluation.metrics import ACTION_CAP, counted_actions, per_case, summarise, unsolved_cases
+from more.infra.resume import read_header
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,14 @@ class RunDir:
 
     def summary(self) -> pd.Series:
         return summarise(self.episodes()).iloc[0]
+
+    def action_cap(self) -> int:
+        """The episode's ``max_actions`` this run played under, from its resume log's settings
+        (``episodes.jsonl``, ``more.infra.resume``); ``ACTION_CAP`` when the log is not there."""
+        log = self.folder / "episodes.jsonl"
+        head = read_header(log) if log.is_file() else None
+        episode = (head or {}).get("settings", {}).get("config", {}).get("episode") or {}
+        return int(episode.get("max_actions", ACTION_CAP))
 
 
 def parse_run(folder: Path) -> RunDir | None:
@@ -62,15 +72,65 @@ def pick(runs: list[RunDir], planner: str, budget: int | None = None) -> RunDir 
     return max(mine, key=lambda r: r.budget, default=None)
 
 
-def paired_difference(a: RunDir, b: RunDir) -> tuple[float, float, int]:
-    """Mean and standard error over the cases both solved of (a's actions - b's actions), and how
-    many cases that is: the noise measure behind "no more actions than, within noise"."""
-    pa, pb = per_case(a.episodes())["actions"], per_case(b.episodes())["actions"]
-    d = (pa - pb).dropna()
-    if d.empty:
-        return math.nan, math.nan, 0
+@dataclass(frozen=True)
+class Paired:
+    """Run ``a`` against run ``b`` case by case, every case counted (``counted_actions``).
+
+    mean, se, n: mean and standard error of (a's counted actions - b's) over the n cases both played
+    (se NaN for one case); actions_a / actions_b: each run's counted actions per case; completion_a /
+    completion_b: each run's completion (mean over cases of successful trials / trials);
+    unsolved_a / unsolved_b: the cases where a trial of that run was unsolved; cap: the action cap
+    charged per unsolved trial."""
+
+    a: str
+    b: str
+    mean: float
+    se: float
+    n: int
+    actions_a: float
+    actions_b: float
+    completion_a: float
+    completion_b: float
+    unsolved_a: tuple[str, ...]
+    unsolved_b: tuple[str, ...]
+    cap: int
+
+    def no_more_actions(self, se_factor: float = 0.0) -> bool:
+        """Whether "a needs no more actions than b": the mean difference at most ``se_factor`` standard errors
+        (0 with one case, where there is no error to allow) and a's completion at least b's, so that a
+        run cannot pass by failing cases."""
+        margin = 0.0 if math.isnan(self.se) else se_factor * self.se
+        # completions are means of per-case fractions summed in different orders: allow rounding
+        return bool(self.mean <= margin and self.completion_a >= self.completion_b - 1e-12)
+
+    def __iter__(self) -> Iterator[float]:
+        """``mean, se, n = paired_difference(...)``: the triple the function returned before."""
+        return iter((self.mean, self.se, self.n))
+
+
+def paired_difference(a: RunDir, b: RunDir, cap: int | None = None) -> Paired:
+    """``a`` against ``b`` over every case both played, unsolved trials counted by the rule of
+    ``counted_actions`` with action cap ``cap`` (None: the cap the runs played under,
+    ``RunDir.action_cap``): the noise measure behind "no more actions than, within noise".
+    Raises ``ValueError`` when the two runs played other cases, or under other caps with ``cap`` None:
+    their actions are not comparable then."""
+    ea, eb = a.episodes(), b.episodes()
+    only_a, only_b = set(ea["case"]) - set(eb["case"]), set(eb["case"]) - set(ea["case"])
+    if only_a or only_b:
+        raise ValueError(f"{a.label} ({a.folder}) and {b.label} ({b.folder}) played other cases: only "
+                         f"{a.label}: {sorted(only_a)}, only {b.label}: {sorted(only_b)}")
+    if cap is None:
+        cap, other = a.action_cap(), b.action_cap()
+        if cap != other:
+            raise ValueError(f"{a.label} ({a.folder}) played with an action cap of {cap}, {b.label} ({b.folder}) "
+                             f"with {other}: pass the cap to count unsolved trials with")
+    ca, cb = counted_actions(ea, cap), counted_actions(eb, cap)
+    d = ca - cb  # same case index on both sides
     se = float(d.std(ddof=1) / math.sqrt(len(d))) if len(d) > 1 else math.nan
-    return float(d.mean()), se, len(d)
+    return Paired(a.label, b.label, float(d.mean()) if len(d) else math.nan, se, len(d),
+                  float(ca.mean()), float(cb.mean()), float(per_case(ea)["completion"].mean()),
+                  float(per_case(eb)["completion"].mean()), tuple(unsolved_cases(ea)), tuple(unsolved_cases(eb)),
+                  int(cap))
 
 
 def ablation_table(evaluate_dir: str | Path, ablate_dir: str | Path, train_dir: str | Path,

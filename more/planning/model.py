@@ -1,12 +1,11 @@
 """The planning world as the search's transition model (``more.search.TransitionModel``), serial.
 
 A state is a ``SimState`` (world snapshot + its observation); ``step`` restores the snapshot, runs
-the push, settles and scores the result with the grasp evaluator. A push is invalid when the
-simulator refuses it (start in collision, blow-up) or when it sends a block's centre out of the
-workspace. The reference rejects a push when *any* block is outside after it (docs/REFERENCE.md
-§5), so once a block has left the table every push of the state is invalid and the search has no
-child; here only the blocks the push itself sends off count. The parallel search's model,
-transitions simulated by worker processes, is ``more.planning.pooled.PooledModel``.
+the push, settles and scores the result with the grasp evaluator. A push is invalid when the one
+push rule (``more.world.push_rule``) calls it faulty (refused, blew up, sent a block off the table),
+when it changed nothing (``no_change``), or when its result is a state the episode was in before
+(``repeats_state``, ``more.planning.memory``). The parallel search's model, transitions simulated by
+worker processes, is ``more.planning.pooled.PooledModel``.
 """
 
 from __future__ import annotations
@@ -17,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from more.planning.memory import EpisodeMemory, same_scene
 from more.search.types import Prior, Step
 from more.world.grasp import GraspEvaluator
 from more.world.observation import Observation
@@ -59,6 +59,7 @@ class PlanningModel:
         prior: scores the candidates ``simulate`` samples (a planning worker's; None: the search
             asks its own prior).
         simulated: transitions simulated so far.
+        memory: the episode's executed states (None: no state is pruned as a repeat).
     """
 
     world: World
@@ -69,6 +70,7 @@ class PlanningModel:
     observer: Observer | None = None
     prior: Prior | None = None
     simulated: int = 0
+    memory: EpisodeMemory | None = None
 
     def root(self, snapshot: Snapshot) -> Step:
         """The search root for the execution world's ``snapshot``. Never terminal: a search is only
@@ -93,11 +95,16 @@ class PlanningModel:
         world.restore(snapshot)
         out = world.push(*action.to_world(world.workspace))
         self.simulated += 1
-        if not out.valid or not set(out.outside) <= set(world.outside(snapshot)):
-            return Step(state=None, valid=False)
+        if out.fault:
+            return Step(state=None, valid=False, fault=out.fault)
+        after = world.snapshot()
+        if same_scene(after.positions(), snapshot.positions()):
+            return Step(state=None, valid=False, fault="no_change")
+        if self.repeats(after):
+            return Step(state=None, valid=False, fault="repeats_state")
         obs = world.observe()
         self.saw(obs)
-        step = self._step(world.snapshot(), obs)
+        step = self._step(after, obs)
         if seed is None or not expand or step.graspable:
             return step
         pushes = tuple(sample_pushes(obs, np.random.default_rng(seed), self.sampler))
@@ -105,6 +112,10 @@ class PlanningModel:
         if self.prior is not None and pushes:
             priors = tuple(float(v) for v in self.prior.score(obs, pushes))
         return Step(SimState(step.state.snapshot, obs, pushes), obs, step.reward, step.graspable, priors=priors)
+
+    def repeats(self, snapshot: Snapshot) -> bool:
+        """Whether ``snapshot`` is a state the episode was in before (``memory``)."""
+        return self.memory is not None and self.memory.repeats(snapshot.positions())
 
     def saw(self, obs: Observation) -> None:
         """Tell the observer about a simulated state (the ``simulated``-th transition)."""

@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from more.planning.forecast import risks_target
 from more.planning.model import PlanningModel
 from more.planning.pool import SimulationPool, WorkerSpec
 from more.planning.pooled import PooledModel
@@ -93,9 +94,15 @@ class TreePlanner:
 
 @dataclass
 class PPNPlanner:
-    """The PPN-only baseline: sample the candidates of the observed state and take the best-scored one.
-    No planning world is touched; ``SearchResult.root`` holds the candidates as unexpanded children
-    with their priors (visits 0), for recordings.
+    """The PPN-only baseline: sample the candidates of the observed state and execute the best-scored
+    one that passes three checks that cost no simulation: its fingers can start where it starts
+    (``World.push_can_start``, one collision query in the planning world), it was not executed
+    from this same scene before (``PlanningModel.memory``: a deterministic policy would repeat a
+    push that changed nothing until the action cap), and it is not forecast to carry the target
+    off the table (``more.planning.forecast``). When every candidate that can start is forecast
+    risky, the best of them is executed all the same (a push that may fail beats none).
+    ``SearchResult.root`` holds the candidates as unexpanded children with their priors (visits 0),
+    for recordings; the ones the checks dropped are in ``root.pruned`` with their reason.
 
     Attributes:
         prior: scores the candidates (``more.learning.ppn.prior.PPNPrior``).
@@ -116,6 +123,29 @@ class PPNPlanner:
         for k, (push, v) in enumerate(zip(pushes, values, strict=True)):
             root.children[push] = Node(step=Step(state=None), depth=1, action=push, parent=root, prior=float(v),
                                        uid=f"r.{k}")
-        best = int(np.argmax(values))  # ties: the first candidate in the sampler's (shuffled) order
-        return SearchResult(pushes[best], float(values[best]), root, SearchStats(0, 0, 0, len(pushes) + 1, False, 1),
-                            (pushes[best],))
+        chosen = self._choose(model, snapshot, observation, pushes, values, root.pruned)
+        stats = SearchStats(0, 0, 0, len(pushes) + 1, False, 1)
+        if chosen is None:
+            return SearchResult(None, 0.0, root, stats)
+        return SearchResult(pushes[chosen], float(values[chosen]), root, stats, (pushes[chosen],))
+
+    @staticmethod
+    def _choose(model: PlanningModel, snapshot: Snapshot, observation: Observation, pushes: list,
+                values: np.ndarray, pruned: dict) -> int | None:
+        """The index of the push to execute (class docstring); ``pruned`` gets every dropped one."""
+        world = model.world
+        world.restore(snapshot)
+        positions = snapshot.positions()
+        risky: list[int] = []
+        for k in np.argsort(-values, kind="stable"):  # ties: the sampler's (shuffled) order
+            push = pushes[int(k)]
+            if model.memory is not None and model.memory.tried(positions, push):
+                pruned[push] = "repeats_push"
+            elif not world.push_can_start(*push.to_world(world.workspace)):
+                pruned[push] = "start_in_collision"
+            elif risks_target(push, observation):
+                pruned[push] = "risks_target"
+                risky.append(int(k))
+            else:
+                return int(k)
+        return risky[0] if risky else None

@@ -48,8 +48,12 @@ class PooledModel:
         return self.pool.submit(self.model.world.scene(), job)
 
     def collect(self, ticket: int) -> Step:
+        """The worker's answer; a state the episode was in before is pruned here, where the
+        episode's memory is (``PlanningModel.repeats``)."""
         out = self.pool.collect(ticket)
         self.model.simulated += 1
+        if out.valid and self.model.repeats(out.state.snapshot):
+            return Step(state=None, valid=False, fault="repeats_state")
         if out.valid:
             self.model.saw(out.observation)
         return out

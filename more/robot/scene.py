@@ -28,6 +28,7 @@ from more.world.blocks import BlockShape
 from more.world.cases import Case
 from more.world.heightmap import PlacedBlock
 from more.world.observation import Observation
+from more.world.push_rule import push_fault
 from more.world.workspace import WORKSPACE, Workspace
 from more.world.world import ActionOutcome, Snapshot, World
 
@@ -120,9 +121,12 @@ class PerceivedScene:
         return () if self._target_seen() else (self.target_index,)
 
     def push(self, start_xy: Sequence[float], end_xy: Sequence[float]) -> ActionOutcome:
+        before = self.outside()
         result = self.robot.push((float(start_xy[0]), float(start_xy[1])), (float(end_xy[0]), float(end_xy[1])))
         self._perceive()
-        return ActionOutcome(result.executed, result.reason, outside=self.outside())
+        after = self.outside()
+        fault = push_fault(result.executed, result.reason, before, after, self.target_index)
+        return ActionOutcome(result.executed, result.reason, outside=after, fault=fault)
 
     def grasp(self, xy: Sequence[float], angle: float, surface_z: float) -> ActionOutcome:
         """``World.grasp``'s arguments (closing axis (sin angle, cos angle), surface height) as a robot

@@ -141,15 +141,19 @@ def search(model: TransitionModel, root: Step, config: SearchConfig, rng: np.ran
             tickets[req.key] = _submit(model, req.transition)
         flying.append(slot)
 
-    started = 0
+    started, limit = 0, config.budget
     while True:
-        while not driver.stopped and started < config.budget and len(flying) < width:
+        while not driver.stopped and started < limit and len(flying) < width:
             started += 1
             slot = _Slot(_iteration(run, tree))
             if not driver.advance(slot):
                 send(slot)
         if not flying:
-            break
+            wider = _widened(config, tree, limit)
+            if driver.stopped or wider == limit:
+                break
+            limit = wider
+            continue
         if driver.stopped:
             for ticket in tickets.values():
                 _cancel(model, ticket)
@@ -170,6 +174,15 @@ def search(model: TransitionModel, root: Step, config: SearchConfig, rng: np.ran
     stats = SearchStats(iterations=driver.completed, simulations=run.simulations, invalid=run.invalid,
                         nodes=len(nodes), early_stopped=driver.early, max_depth_reached=max(n.depth for n in nodes))
     return SearchResult(action, value, tree, stats, tuple(path))
+
+
+def _widened(config: SearchConfig, tree: Node, limit: int) -> int:
+    """The iteration limit after ``limit`` iterations ended: ``budget`` more while no root child's
+    best return reaches ``widen_below``, up to ``max_budget`` (``SearchConfig``); else ``limit``."""
+    if config.widen_below <= 0 or limit >= config.max_budget:
+        return limit
+    best = max((c.best_return for c in tree.children.values()), default=0.0)
+    return limit if best >= config.widen_below else min(config.max_budget, limit + config.budget)
 
 
 def _submit(model: TransitionModel, transition: Transition) -> Hashable:
@@ -287,6 +300,7 @@ def _expand(run: _Run, node: Node, action: Hashable) -> Generator[_Request, None
         node.pending -= 1
         _mark(node, -1)
     if out is None:
+        node.pruned[action] = run.steps[(node.uid, action)].fault
         return None
     child = Node(step=out, depth=node.depth + 1, action=action, parent=node,
                  prior=run.prior_of(node.uid, action), uid=run.child_uid(node.uid, action))

@@ -10,8 +10,8 @@ driver (``more.search.driver``) applies the set that ``SearchConfig.rules`` name
                                                                 >= the best child's Q_guide
     order             the model's candidate order               the prior's ranking (best expanded first)
     rollout           uniform over the state's actions          greedy on the prior
-    final             the best single return                    Q_best = prior + max return (placeholder 0);
-                                                                unexpanded actions on their prior alone
+    final             the best single return                    Q_best = prior + max return (placeholder 0),
+                                                                over simulated actions only
 
 The search pops untried actions from the end of a list, so ``order`` returns the pop order: the
 first action to expand comes last.
@@ -132,11 +132,11 @@ def greedy_rollout(actions: Sequence[Hashable], prior: PriorOf, rng: np.random.G
 
 
 def prior_plus_best_return(root: Node, prior: PriorOf) -> dict[Hashable, float]:
-    """Q_best = prior + max(0, best return) for expanded actions; unexpanded ones on their prior."""
-    scores = {a: c.prior + max(0.0, c.best_return) for a, c in root.children.items()}
-    for a in root.untried:
-        scores.setdefault(a, prior(a))
-    return scores
+    """Q_best = prior + max(0, best return) over the expanded (simulated) actions only. The
+    reference also lets unexpanded actions compete on their prior alone; that executes pushes
+    nobody simulated (one that starts in collision, sends the target off the table, or repeats a
+    state), and in parallel search a truncated expansion would be one of them."""
+    return {a: c.prior + max(0.0, c.best_return) for a, c in root.children.items()}
 
 
 MCTS = Rules("mcts", uses_prior=False, score=ucb, expands_first=always, order=as_sampled,

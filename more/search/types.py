@@ -28,6 +28,8 @@ class Step:
         priors: the prior of each of the state's actions, in ``model.actions(state)``'s order, when
             the model scored them where it simulated the state (a planning worker); None: the search
             asks its ``Prior``.
+        fault: why an invalid action is invalid, in the model's words (planning:
+            ``more.world.push_rule.FAULTS``, ``no_change``, ``repeats_state``); ``""`` when valid.
     """
 
     state: Any
@@ -36,6 +38,7 @@ class Step:
     graspable: bool = False
     valid: bool = True
     priors: tuple[float, ...] | None = None
+    fault: str = ""
 
 
 class TransitionModel(Protocol):
@@ -115,6 +118,10 @@ class SearchConfig:
         prior_max: eta, priors are clipped to [0, eta] where used (1.2).
         early_stop: stop at the first graspable level-1 child (level 2 once the root is fully
             expanded), but only after ``early_after`` iterations (-1: at once; 50 for collection).
+        widen_below: widening: when ``budget`` iterations end and no root child's best return
+            reaches this value (0: never), search ``budget`` iterations more, up to ``max_budget``
+            in all; with the default discount, 0.5 means "no graspable state within two pushes".
+        max_budget: the most iterations widening may reach (ignored when ``widen_below`` is 0).
     """
 
     budget: int = 50
@@ -126,6 +133,8 @@ class SearchConfig:
     prior_max: float = 1.2
     early_stop: bool = True
     early_after: int = -1
+    widen_below: float = 0.0
+    max_budget: int = 0
 
     def __post_init__(self) -> None:
         if self.budget < 1 or self.max_depth < 1 or self.top_m < 1:
@@ -150,6 +159,8 @@ class Node:
         inflight: iterations in flight through this node (parallel search); each counts as a visit
             that returned 0 (virtual loss) until its real return is backed up.
         pending: expansions of this node's actions in flight (parallel search).
+        pruned: actions of this node the model found invalid when expanding them, with the model's
+            ``Step.fault`` (data collection stores the rejected ones as labelled bad actions).
     """
 
     step: Step
@@ -164,6 +175,7 @@ class Node:
     uid: str = "r"
     inflight: int = 0
     pending: int = 0
+    pruned: dict[Hashable, str] = field(default_factory=dict)
 
     @property
     def best_return(self) -> float:

@@ -40,6 +40,11 @@ _NEAR = 0.01  # bounding-circle gap (m) below which the exact polygon distance i
 _ATTEMPTS = 200  # placements tried per object before a layout is abandoned
 _CONTACT_TOL = 1e-4  # a sliding object stops within this distance (m) above its gap
 _RING = 3  # adversarial: objects that must touch the target (at their gap)
+EDGE = (0.04, 0.08)
+"""(near, far): metres from the table's side to an edge target's centre: a 10 cm push towards that
+side carries the target off the table."""
+EDGE_MARGIN = 0.01
+"""Footprint clearance from the table's edge in edge cases (metres): blocks may stand near it."""
 KINDS = ("adversarial", "simple", "easy")
 """The generated suites' kinds (``generate_suite``)."""
 
@@ -76,12 +81,23 @@ def _yaw(rng: Rng) -> float:
     return float(rng.uniform(-math.pi, math.pi))
 
 
-def _start(rng: Rng, n_objects: int, radius: float, margin: float) -> tuple[list[str], _Placed]:
-    """Shapes of all objects and the placed target, within ``radius`` (m) of the workspace centre."""
+def _start(rng: Rng, n_objects: int, radius: float, margin: float,
+           edge: tuple[float, float] | None = None) -> tuple[list[str], _Placed]:
+    """Shapes of all objects and the placed target: within ``radius`` (m) of the workspace centre,
+    or with ``edge`` = (near, far), its centre ``near``..``far`` metres from a random side of the
+    table, along that side within its middle 60 %."""
     if n_objects < 1:
         raise ValueError(f"n_objects must be at least 1, got {n_objects}")
     shapes = [_SHAPE_NAMES[i] for i in rng.integers(len(_SHAPE_NAMES), size=n_objects)]
-    target = _place(shapes[0], *_in_disc(rng, WORKSPACE.center, radius), _yaw(rng))
+    if edge is None:
+        xy = _in_disc(rng, WORKSPACE.center, radius)
+    else:
+        (x0, x1), (y0, y1) = WORKSPACE.bounds[0], WORKSPACE.bounds[1]
+        inset, along = float(rng.uniform(*edge)), float(rng.uniform(0.2, 0.8))
+        side = int(rng.integers(4))
+        xy = [(x0 + inset, y0 + along * (y1 - y0)), (x1 - inset, y0 + along * (y1 - y0)),
+              (x0 + along * (x1 - x0), y0 + inset), (x0 + along * (x1 - x0), y1 - inset)][side]
+    target = _place(shapes[0], *xy, _yaw(rng))
     if not _inside(target, margin):
         raise _Crowded
     return shapes, target
@@ -155,8 +171,11 @@ def _slide_in(placed: list[_Placed], shape: str, angle: float, yaw: float, gap: 
 def generate_adversarial(rng: Rng, n_objects: int,
                          gap_range: tuple[float, float] = (0.001, 0.004), target_radius: float = 0.04,
                          margin: float = MARGIN, accept: Callable[[Case], bool] | None = None,
-                         max_tries: int = 100, name: str = "adversarial") -> Case:
-    """Tight clutter around the target, which stands within ``target_radius`` (m) of the centre.
+                         max_tries: int = 100, name: str = "adversarial",
+                         edge: tuple[float, float] | None = None) -> Case:
+    """Tight clutter around the target, which stands within ``target_radius`` (m) of the centre, or,
+    with ``edge`` = (near, far) metres, that far from a side of the table (``EDGE``: within one push
+    of the edge, so a push the wrong way sends it off; the paper's own cases have such targets).
 
     Each other object gets a gap drawn from ``gap_range`` (m) and slides in along a ray from the target
     until it is that gap from the objects already placed (first tries spread the rays over equal angular
@@ -166,7 +185,7 @@ def generate_adversarial(rng: Rng, n_objects: int,
     ``generate_cluttered``.
     """
     def build() -> Case:
-        shapes, target = _start(rng, n_objects, target_radius, margin)
+        shapes, target = _start(rng, n_objects, target_radius, margin, edge)
         placed = [target]
         sectors = rng.permutation(max(n_objects - 1, 1))
         for i, shape in enumerate(shapes[1:]):
@@ -188,7 +207,8 @@ def generate_adversarial(rng: Rng, n_objects: int,
 
 def generate_suite(seed: int, n_cases: int, kind: Literal["adversarial", "simple", "easy"] = "adversarial",
                    accept: Callable[[Case], bool] | None = None, max_tries: int = 100) -> list[Case]:
-    """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``),
+    """``n_cases`` generated cases named ``adv-000``... (5-11 objects, ``generate_adversarial``; the
+    odd ones with the target by the table's edge),
     ``simple-000``... (the same tight packing with 4-6 objects) or ``easy-000``... (3-6 objects,
     ``generate_cluttered``). Case i depends only on (seed, i): ``generate_case``."""
     if kind not in KINDS:
@@ -203,9 +223,10 @@ def generate_case(seed: int, index: int, kind: Literal["adversarial", "simple", 
     if kind not in KINDS:
         raise ValueError(f"kind must be 'adversarial', 'simple' or 'easy', got {kind!r}")
     rng = np.random.default_rng([seed, index])
-    if kind == "adversarial":
+    if kind == "adversarial":  # every odd case has its target by the table's edge (issue 28)
         n = int(rng.integers(5, 12))
-        return generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{index:03d}")
+        edge = {"edge": EDGE, "margin": EDGE_MARGIN} if index % 2 else {}
+        return generate_adversarial(rng, n, accept=accept, max_tries=max_tries, name=f"adv-{index:03d}", **edge)
     if kind == "simple":  # with 3 blocks the target is rarely boxed in: the filter needs more tries
         n = int(rng.integers(4, 7))
         return generate_adversarial(rng, n, accept=accept, max_tries=4 * max_tries, name=f"simple-{index:03d}")

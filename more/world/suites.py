@@ -15,16 +15,17 @@ import numpy as np
 from more.infra.atomic import write_json
 from more.infra.fanout import Fanout
 from more.world.analytic_grasp import AnalyticGrasp
-from more.world.arrangements import KINDS, generate_adversarial, generate_case, generate_suite
+from more.world.arrangements import EDGE, EDGE_MARGIN, KINDS, generate_adversarial, generate_case, generate_suite
 from more.world.cases import Case, load_dir, save
 from more.world.grasp import GraspEvaluator
 from more.world.world import World
 
 PAPER_CASES = Path(__file__).resolve().parents[3] / "shared" / "paper-cases"
 """Where the paper's case files live when the workplace provides them (never copied into the project)."""
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 """Bump when the generators or the adversarial filter change, so cached suites are regenerated
-(2: the filter's simulated grasps put down what they do not hold, issue 16)."""
+(2: the filter's simulated grasps put down what they do not hold, issue 16; 3: odd hard cases and
+every other training arrangement have their target by the table's edge, issue 28)."""
 
 
 def paper_cases(folder: str = "simple") -> list[Case]:
@@ -177,11 +178,14 @@ def suite(kind: str, n: int, seed: int, folder: str) -> list[Case]:
 def training_suite(seed: int = 1, n_cases: int = 12, min_objects: int = 5, max_objects: int = 11) -> list[Case]:
     """Seeded training arrangements ``train-000``...: tight clutter (``generate_adversarial``) with
     ``min_objects``..``max_objects`` blocks, unfiltered (a switched target is often graspable at once,
-    which the episode then simply grasps). Arrangement i depends only on (seed, i); keep ``seed`` apart
-    from the evaluation suites (``cases=hard`` uses 0)."""
+    which the episode then simply grasps), every odd one with its target by the table's edge (as the
+    hard suite's odd cases: the searches then meet pushes that send blocks off the table, which the
+    PPN learns as bad pushes). Arrangement i depends only on (seed, i); keep ``seed`` apart from the
+    evaluation suites (``cases=hard`` uses 0)."""
     out = []
     for i in range(n_cases):
         rng = np.random.default_rng([seed, 7919, i])
         n = int(rng.integers(min_objects, max_objects + 1))
-        out.append(generate_adversarial(rng, n, name=f"train-{i:03d}"))
+        edge = {"edge": EDGE, "margin": EDGE_MARGIN} if i % 2 else {}
+        out.append(generate_adversarial(rng, n, name=f"train-{i:03d}", **edge))
     return out

@@ -15,7 +15,7 @@ import os
 import tempfile
 import zlib
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -27,6 +27,7 @@ from more.world.config import SimConfig
 from more.world.gripper import PAD_GAP_CLOSED, PAD_GAP_OPEN, Gripper
 from more.world.heightmap import PlacedBlock, rasterise
 from more.world.observation import Observation
+from more.world.push_rule import push_fault
 from more.world.workspace import WORKSPACE, Workspace
 
 if TYPE_CHECKING:  # more.cases imports more.world: no runtime import back
@@ -64,6 +65,7 @@ class ActionOutcome:
         success: grasps only: the target is lifted and held.
         held: grasps only: indices of the objects that were lifted (the target or others).
         outside: indices of objects whose centre left the workspace square after the action.
+        fault: pushes only: the verdict of ``more.world.push_rule.push_fault`` (``""``: a valid push).
     """
 
     valid: bool
@@ -72,6 +74,7 @@ class ActionOutcome:
     success: bool = False
     held: tuple[int, ...] = ()
     outside: tuple[int, ...] = ()
+    fault: str = ""
 
 
 @dataclass(frozen=True)
@@ -376,13 +379,25 @@ class World:
         end = np.array([*end_xy, self.config.push_z], dtype=float)
         yaw = math.atan2(end[1] - start[1], end[0] - start[0])
         g = self.gripper
+        before = self.outside()
         if not self._place_gripper(start, yaw, PAD_GAP_CLOSED):
-            return ActionOutcome(False, "start_in_collision")
+            return ActionOutcome(False, "start_in_collision", fault="start_in_collision")
         steps = self._move(start, end, yaw, self.config.push_speed)
         self.step(5)  # let the tip catch up with the end of its path
         g.park()
         steps += 5 + self.settle()
-        return self._finish(steps)
+        out = self._finish(steps)
+        return replace(out, fault=push_fault(out.valid, out.reason, before, out.outside, self.target_index))
+
+    def push_can_start(self, start_xy: np.ndarray | tuple[float, float],
+                       end_xy: np.ndarray | tuple[float, float]) -> bool:
+        """Whether ``push`` would start: the fingers placed at ``start_xy`` touch no block. Costs
+        one collision query, no physics step; the gripper is parked again."""
+        start = np.array([*start_xy, self.config.push_z], dtype=float)
+        yaw = math.atan2(end_xy[1] - start[1], end_xy[0] - start[0])
+        ok = self._place_gripper(start, yaw, PAD_GAP_CLOSED)
+        self.gripper.park()
+        return ok
 
     def grasp(self, xy: np.ndarray | tuple[float, float], angle: float, surface_z: float) -> ActionOutcome:
         """Top-down grasp at ``xy`` (metres, world) with the jaw's closing axis along the world

@@ -7,7 +7,9 @@ case with that target, every search tree of it dumped. A shard is a folder
   children, breadth first: ``decision`` (search index in the episode), ``parent``, ``child`` (image
   indices), ``depth`` (of the parent, root 0), the push ``r0 c0 r1 c1`` (heightmap pixels; the end may
   lie off the image), ``label`` (the best return seen from the child, [0, 1.2]), ``visits`` (the
-  child's N), ``reward`` (the child's own reward);
+  child's N), ``reward`` (the child's own reward); a push the search pruned as off the table or as
+  changing nothing (``REJECTED_FAULTS``) is a record too, ``child`` -1, label 0, ``REJECTED_VISITS``
+  visits: the PPN learns that it is bad instead of never seeing it;
 * ``images.npz`` (compressed): ``target`` and ``objects``, ``[n, 224, 224]`` uint8 state images
   (``more.learning.ppn.labels.state_images``), indexed by ``parent`` / ``child``;
 * ``meta.json``: the shard's identity, seed, counts and episode outcome.
@@ -36,6 +38,15 @@ from more.learning.ppn.labels import state_images
 from more.search.types import Node
 from more.world.observation import Observation
 
+REJECTED_FAULTS = ("target_off_table", "block_off_table", "no_change")
+"""Pushes the search pruned that are stored as labelled bad pushes (label 0): the push rule's
+off-table verdicts and pushes that change nothing. A push refused at its start is left to the
+labels' collision rule; a repeat of an earlier state is bad only within its episode."""
+REJECTED_CHILD = -1
+"""The ``child`` image index of a rejected push's record: it reached no state."""
+REJECTED_VISITS = 10
+"""The visit count (the label's weight, ``labels.label_maps``) of a rejected push's record: as sure
+as a child the search visited 10 times, since the simulator itself judged it."""
 RECORD_COLUMNS = ("decision", "parent", "child", "depth", "r0", "c0", "r1", "c1", "label", "visits", "reward")
 _DTYPES = {"decision": "int32", "parent": "int32", "child": "int32", "depth": "int8", "r0": "int16", "c0": "int16",
            "r1": "int16", "c1": "int16", "label": "float32", "visits": "int32", "reward": "float32"}
@@ -64,7 +75,8 @@ class ShardWriter:
         seen: dict[int, int] = {}
         before = len(self.records)
         for node in root.iter_nodes():
-            if not node.children:
+            rejected = [a for a, fault in node.pruned.items() if fault in REJECTED_FAULTS]
+            if not node.children and not rejected:
                 continue
             parent = self._image(node.step.observation, seen, node)
             for child in node.children.values():
@@ -74,6 +86,11 @@ class ShardWriter:
                     "child": self._image(child.step.observation, seen, child), "depth": node.depth,
                     "r0": a.start[0], "c0": a.start[1], "r1": a.end[0], "c1": a.end[1],
                     "label": child.best_return, "visits": child.visits, "reward": child.step.reward})
+            for a in rejected:
+                self.records.append({
+                    "decision": self.decisions, "parent": parent, "child": REJECTED_CHILD, "depth": node.depth,
+                    "r0": a.start[0], "c0": a.start[1], "r1": a.end[0], "c1": a.end[1],
+                    "label": 0.0, "visits": REJECTED_VISITS, "reward": 0.0})
         self.decisions += 1
         return len(self.records) - before
 
@@ -137,7 +154,9 @@ def read_shard(path: str | Path) -> Shard:
     n = len(objects)
     if len(target) != n or len(records) != meta.get("records") or n != meta.get("images"):
         raise DatasetError(f"{path}: counts disagree with meta.json")
-    index = records[["parent", "child"]].to_numpy()
+    index = records["parent"].to_numpy()
+    children = records["child"].to_numpy()
+    index = np.concatenate([index, children[children != REJECTED_CHILD]])
     if len(index) and (index.max() >= n or index.min() < 0):
         raise DatasetError(f"{path / 'records.parquet'}: image index outside 0..{n - 1}")
     return Shard(path.name, meta, records, target, objects)

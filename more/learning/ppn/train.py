@@ -57,7 +57,7 @@ from more.learning.ppn.labels import (
 )
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import score_pushes
-from more.learning.ppn.store import iter_shards
+from more.learning.ppn.store import REJECTED_CHILD, iter_shards
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,7 @@ class PushData:
             for shard in iter_shards(f):
                 r = shard.records.copy()
                 r["parent"] += offset
-                r["child"] += offset
+                r["child"] = r["child"].where(r["child"] == REJECTED_CHILD, r["child"] + offset)
                 r["shard"] = f"{Path(f).as_posix()}/{shard.name}" if len(folders) > 1 else shard.name
                 r["arrangement"] = shard.meta["arrangement"]
                 frames.append(r)
