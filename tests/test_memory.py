@@ -12,6 +12,7 @@ from more.search import SearchConfig, search
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
+from more.world.pushes import Push
 from more.world.world import World
 
 BLUE, GREY = (tuple(c / 255 for c in PALETTE[k]) for k in (0, 5))
@@ -46,6 +47,16 @@ def test_memory_remembers_states_and_pushes() -> None:
     assert memory.tried(b, "p") and not memory.tried(b, "q") and not memory.tried(c, "p")
 
 
+def test_a_push_near_one_executed_before_is_a_repeat() -> None:
+
+
+    memory = EpisodeMemory()
+    memory.executing(np.zeros((2, 3)), Push((100, 100), (100, 150), 1))
+    assert memory.repeated(Push((104, 97), (101, 146), 1)), "a few pixels off: the same push"
+    assert not memory.repeated(Push((100, 100), (150, 100), 1)), "another direction"
+    assert not memory.repeated(Push((100, 120), (100, 170), 1)), "another start"
+
+
 def _favourite(world: World) -> tuple[PlanningModel, object, object]:
     """The boxed-in case loaded; (model, its root step, a valid root push and its result)."""
     world.load(BOXED)
@@ -70,12 +81,13 @@ def test_more_never_executes_a_push_into_a_state_of_the_episode(world: World) ->
     assert res.root.pruned[push] == "repeats_state" and push not in res.root.children
 
 
-def test_the_ppn_never_executes_a_push_twice_from_the_same_scene(world: World) -> None:
+def test_the_ppn_never_executes_a_push_twice_in_an_episode(world: World) -> None:
     model, root, push, _ = _favourite(world)
     planner = PPNPlanner(prior=Favour(push))
     snapshot, obs = root.state.snapshot, root.observation
     first = planner.plan(model, snapshot, np.random.default_rng(3), obs)
     assert first.action == push
-    model.memory.executing(snapshot.positions(), push)  # planted: executed from here, and nothing moved
+    moved = snapshot.positions() + 0.01  # planted: executed before from a scene 1 cm away (an A B A' loop)
+    model.memory.executing(moved, push)
     again = planner.plan(model, snapshot, np.random.default_rng(3), obs)
     assert again.action is not None and again.action != push and again.root.pruned[push] == "repeats_push"

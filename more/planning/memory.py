@@ -4,9 +4,11 @@ Every state the execution world reached (the start and the result of each execut
 as its block positions, and every push executed from each of them. The planning model prunes a
 simulated push whose result is the scene it started from (``no_change``) or a state the episode
 was in before (``repeats_state``); the PPN baseline, which simulates nothing, never executes again
-a push it executed from the same scene. Two scenes are the same when every block's centre is
-within ``SAME_SCENE_M`` of where it was: below what a 10 cm push moves a block it touches and above
-the settling jitter of blocks it did not touch.
+a push it executed in this episode (within ``REPEAT_PX``, from any scene): measured on the hard
+suite, a deterministic policy otherwise alternates two pushes that undo each other, A B A' B' ...,
+through scenes a few millimetres apart, until the action cap (issue 28). Two scenes are the same
+when every block's centre is within ``SAME_SCENE_M`` of where it was: below what a 10 cm push moves
+a block it touches and above the settling jitter of blocks it did not touch.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ import numpy as np
 
 SAME_SCENE_M = 0.003
 """Largest displacement of any block centre (metres) at which two scenes count as the same."""
+REPEAT_PX = 6.0
+"""Pushes whose starts and ends are within this many pixels (12 mm) of each other repeat each other."""
 
 
 def same_scene(a: np.ndarray, b: np.ndarray, tolerance: float = SAME_SCENE_M) -> bool:
@@ -60,3 +64,10 @@ class EpisodeMemory:
         """Whether ``push`` was executed before from this same scene."""
         k = self.index(positions)
         return k is not None and push in self.executed[k]
+
+    def repeated(self, push: Hashable, pixels: float = REPEAT_PX) -> bool:
+        """Whether a push with start and end within ``pixels`` of ``push``'s (``start``, ``end``:
+        heightmap pixels) was executed before in this episode, from any scene."""
+        a = np.array([*push.start, *push.end], float)
+        return any(np.abs(a - np.array([*q.start, *q.end], float)).max() <= pixels
+                   for pushes in self.executed for q in pushes)

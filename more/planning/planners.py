@@ -97,8 +97,9 @@ class PPNPlanner:
     """The PPN-only baseline: sample the candidates of the observed state and execute the best-scored
     one that passes three checks that cost no simulation: its fingers can start where it starts
     (``World.push_can_start``, one collision query in the planning world), it was not executed
-    from this same scene before (``PlanningModel.memory``: a deterministic policy would repeat a
-    push that changed nothing until the action cap), and it is not forecast to carry the target
+    before in this episode (``EpisodeMemory.repeated``: a deterministic policy would otherwise
+    repeat a push that changed nothing, or alternate two that undo each other, until the action
+    cap), and it is not forecast to carry the target
     off the table (``more.planning.forecast``). When every candidate that can start is forecast
     risky, the best of them is executed all the same (a push that may fail beats none).
     ``SearchResult.root`` holds the candidates as unexpanded children with their priors (visits 0),
@@ -135,11 +136,10 @@ class PPNPlanner:
         """The index of the push to execute (class docstring); ``pruned`` gets every dropped one."""
         world = model.world
         world.restore(snapshot)
-        positions = snapshot.positions()
         risky: list[int] = []
         for k in np.argsort(-values, kind="stable"):  # ties: the sampler's (shuffled) order
             push = pushes[int(k)]
-            if model.memory is not None and model.memory.tried(positions, push):
+            if model.memory is not None and model.memory.repeated(push):
                 pruned[push] = "repeats_push"
             elif not world.push_can_start(*push.to_world(world.workspace)):
                 pruned[push] = "start_in_collision"
