@@ -29,7 +29,7 @@ export PYTHONPYCACHEPREFIX := $(abspath $(VENV))/pycache
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo full claim test test-all bench lint view view-web screenshot readme constraints clean
+.PHONY: setup demo full claim paper-check test test-all bench lint view view-web screenshot readme constraints clean
 
 $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
@@ -73,6 +73,15 @@ full: $(CORE)
 
 claim: $(CORE)
 	$(call profile_run,claim)
+
+# Generalisation to the paper's own arrangements (../shared/paper-cases/train, never trained on):
+# MORE-10 and the PPN alone with the pipeline's networks and the report's settings (about 10 min)
+PAPER_RUNS := runs/manual/paper_train
+paper-check: $(CORE)
+	$(PY) -m pipelines.evaluate planner=more planner.budget=10 cases=paper_train trials=1 record=none \
+		out=$(PAPER_RUNS)/more-10
+	$(PY) -m pipelines.evaluate planner=ppn cases=paper_train trials=1 record=none out=$(PAPER_RUNS)/ppn-0
+	$(PY) -m reports.paper_check $(PAPER_RUNS) reports/paper_train
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q
