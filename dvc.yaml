@@ -3,9 +3,12 @@
 # -> lifelong@2 ... -> lifelong_rounds; real_eval; all of them -> report; demo.
 # Parameters: params.yaml, which is conf/pipeline.yaml composed by Hydra (profile included):
 # `dvc exp run -S profile=tiny` recomposes it, `python -m pipelines.params profile=tiny` too.
-# Each stage is a thin Hydra entry point in pipelines/ and gets its values as overrides.
+# Each stage is a thin Hydra entry point in pipelines/ and gets its values as overrides. The entry points'
+# own configs include the same profile (conf/profile/default.yaml) and default to its values, so a hand
+# run without those overrides plays what its stage plays (tests/test_pipeline.py checks every stage), but
+# writes under runs/manual/: every stage passes its out= (its DVC outputs) explicitly.
 # Analytics are off (.dvc/config, DVC_NO_ANALYTICS). Evaluations run one trial at a time and record
-# nothing (record=none), so their times are not shared with another process or a recorder.
+# nothing (evaluate.record: none), so their times are not shared with another process or a recorder.
 stages:
   collect_grasp:
     cmd: python -m pipelines.collect_grasp out=runs/grasp_data scenes=${collect_grasp.scenes} seed=${seed}
@@ -94,13 +97,14 @@ stages:
     cmd: >-
       python -m pipelines.collect_push out=runs/push_data cases.n_cases=${collect_push.arrangements}
       'switches=${collect_push.switches}' trials=${collect_push.trials} planner.budget=${collect_push.budget}
-      workers=${collect_push.workers} seed=${seed}
+      workers=${collect_push.workers} seed=${seed} episode.max_actions=${episode.max_actions}
       device=${device} executor=${executor} ray.address=${ray_address}
     params:
       - ray_address
       - executor
       - device
       - collect_push
+      - episode.max_actions
       - seed
     deps:
       - more/__init__.py
@@ -155,6 +159,7 @@ stages:
       - pipelines/train_ppn.py
       - pipelines/compose.py
       - conf/train_ppn.yaml
+      - conf/ppn_stage
       - conf/model
       - conf/train/ppn_stage1.yaml
       - conf/train/ppn_stage2.yaml
@@ -192,6 +197,7 @@ stages:
       - pipelines/train_ppn.py
       - pipelines/compose.py
       - conf/train_ppn.yaml
+      - conf/ppn_stage
       - conf/model
       - conf/train/ppn_stage1.yaml
       - conf/train/ppn_stage2.yaml
@@ -214,8 +220,8 @@ stages:
     cmd: >-
       python -m pipelines.evaluate planner=mcts planner.budget=${item.budget} cases=${item.suite}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
-      out=runs/evaluate/${item.suite}/mcts-${item.budget}
+      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=${evaluate.record}
+      episode.max_actions=${episode.max_actions} out=runs/evaluate/${item.suite}/mcts-${item.budget}
       device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
     params:
       - evaluate.workers
@@ -223,8 +229,10 @@ stages:
       - executor
       - device
       - grasp
+      - episode.max_actions
       - evaluate.trials
       - evaluate.limit
+      - evaluate.record
       - seed
     deps:
       - runs/train_gpn/model.pt
@@ -269,8 +277,8 @@ stages:
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${item.suite}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=none
-      out=runs/evaluate/${item.suite}/more-${item.budget}
+      trials=${evaluate.trials} limit=${evaluate.limit} seed=${seed} record=${evaluate.record}
+      episode.max_actions=${episode.max_actions} out=runs/evaluate/${item.suite}/more-${item.budget}
       device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
     params:
       - evaluate.workers
@@ -278,8 +286,10 @@ stages:
       - executor
       - device
       - grasp
+      - episode.max_actions
       - evaluate.trials
       - evaluate.limit
+      - evaluate.record
       - seed
     deps: &guided_deps
       - runs/train_gpn/model.pt
@@ -326,7 +336,8 @@ stages:
       cmd: >-
         python -m pipelines.evaluate planner=ppn cases=${item} trials=${evaluate.trials}
         grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-        limit=${evaluate.limit} seed=${seed} record=none out=runs/evaluate/${item}/ppn-0
+        limit=${evaluate.limit} seed=${seed} record=${evaluate.record} episode.max_actions=${episode.max_actions}
+        out=runs/evaluate/${item}/ppn-0
         device=${device} workers=${evaluate.workers} executor=${executor} ray.address=${ray_address}
       params:
         - evaluate.workers
@@ -334,8 +345,10 @@ stages:
         - executor
         - device
         - grasp
+        - episode.max_actions
         - evaluate.trials
         - evaluate.limit
+        - evaluate.record
         - seed
       deps: *guided_deps
       outs:
@@ -376,13 +389,16 @@ stages:
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} cases=${ablate.suite}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
       planner.prior.model_dir=runs/ablate/data-${item.fraction}/stage2 trials=${ablate.trials}
-      limit=${evaluate.limit} seed=${seed} record=none out=runs/ablate/data-${item.fraction}/more-${item.budget} device=${device}
+      limit=${evaluate.limit} seed=${seed} record=${evaluate.record} episode.max_actions=${episode.max_actions}
+      out=runs/ablate/data-${item.fraction}/more-${item.budget} device=${device}
     params:
       - device
       - grasp
+      - episode.max_actions
       - ablate.suite
       - ablate.trials
       - evaluate.limit
+      - evaluate.record
       - seed
     deps:
       - runs/train_gpn/model.pt
@@ -429,14 +445,16 @@ stages:
     cmd: >-
       python -m pipelines.evaluate planner=more planner.budget=${item.budget} planner.search.max_depth=${item.depth}
       grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-      cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
-      out=runs/ablate/depth-${item.depth}/more-${item.budget} device=${device}
+      cases=${ablate.suite} trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=${evaluate.record}
+      episode.max_actions=${episode.max_actions} out=runs/ablate/depth-${item.depth}/more-${item.budget} device=${device}
     params:
       - device
       - grasp
+      - episode.max_actions
       - ablate.suite
       - ablate.trials
       - evaluate.limit
+      - evaluate.record
       - seed
     deps: *guided_deps
     outs:
@@ -459,14 +477,17 @@ stages:
     cmd: >-
       python -m pipelines.evaluate planner=${item.planner} planner.budget=${ablate.grasp_budget} cases=${item.suite}
       grasp@grasp.execution=${item.grasp.execution} grasp@grasp.planning=${item.grasp.planning}
-      trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=none
+      trials=${ablate.trials} limit=${evaluate.limit} seed=${seed} record=${evaluate.record}
+      episode.max_actions=${episode.max_actions}
       out=runs/ablate/grasp-${item.grasp.execution}-${item.grasp.planning}/${item.suite}/${item.planner}-${ablate.grasp_budget} device=${device}
     params:
       - device
       - ablate.grasps
       - ablate.grasp_budget
       - ablate.trials
+      - episode.max_actions
       - evaluate.limit
+      - evaluate.record
       - seed
     deps:
       - runs/train_gpn/model.pt
@@ -508,7 +529,7 @@ stages:
           cache: false
   ablate:
     cmd: >-
-      python -m pipelines.ablate evaluate=runs/evaluate/${ablate.suite} ablate=runs/ablate
+      python -m pipelines.ablate main_runs=runs/evaluate/${ablate.suite} ablate_runs=runs/ablate
       ppn=runs/train_ppn/stage2 out=runs/ablation.csv grasp.execution=${grasp.execution}
       grasp.planning=${grasp.planning}
     params:
@@ -521,6 +542,8 @@ stages:
       - more/__init__.py
       - more/infra/__init__.py
       - more/infra/atomic.py
+      - more/infra/resume.py
+      - more/infra/stamp.py
       - more/evaluation/__init__.py
       - more/evaluation/metrics.py
       - more/evaluation/results.py
@@ -542,17 +565,18 @@ stages:
       cmd: >-
         python -m pipelines.lifelong round=${key} prev=${item.prev} 'data=${item.data}'
         grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-        out=runs/lifelong/round-${key} collect.base=${collect_push.arrangements}
+        root=runs/lifelong out=runs/lifelong/round-${key} collect.base=${collect_push.arrangements}
         collect.arrangements=${lifelong.arrangements} 'collect.switches=${lifelong.switches}'
         collect.trials=${lifelong.trials} collect.planner.budget=${lifelong.budget} collect.workers=${lifelong.workers}
         train.epochs=${lifelong.epochs} evaluate.planner.budget=${lifelong.eval_budget}
         evaluate.limit=${lifelong.limit} evaluate.trials=${lifelong.eval_trials} seed=${seed} device=${device}
-        collect.executor=${executor} ray.address=${ray_address}
+        episode.max_actions=${episode.max_actions} collect.executor=${executor} ray.address=${ray_address}
       params:
         - device
         - executor
         - ray_address
         - grasp
+        - episode.max_actions
         - lifelong.arrangements
         - lifelong.switches
         - lifelong.trials
@@ -623,7 +647,7 @@ stages:
     # runs/lifelong/rounds.csv: round 0 and every round's data, times and MORE-N figures. It depends
     # on the last round (lifelong.last), which depends on every earlier one.
     cmd: >-
-      python -m pipelines.lifelong_rounds table.last=${lifelong.last}
+      python -m pipelines.lifelong_rounds root=runs/lifelong table.last=${lifelong.last}
       evaluate.planner.budget=${lifelong.eval_budget} evaluate.trials=${lifelong.eval_trials}
     params:
       - lifelong.last
@@ -637,6 +661,7 @@ stages:
       - runs/train_ppn/stage1/metrics.csv
       - runs/train_ppn/stage2/metrics.csv
       - runs/evaluate/hard/more-${lifelong.eval_budget}/episodes.csv
+      - more/learning/gpn   # the round's grasp evaluators (conf/lifelong.yaml), never queried here
       - more/__init__.py
       - more/infra
       - more/world
@@ -681,11 +706,12 @@ stages:
       cmd: >-
         python -m pipelines.real_eval planner=${item.planner} planner.budget=${item.budget} robot=sim_real
         grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
-        cases=${real_eval.suite} limit=${real_eval.cases} trials=${real_eval.trials} seed=${seed} record=none
-        out=runs/real_eval/${key} device=${device}
+        cases=${real_eval.suite} limit=${real_eval.cases} trials=${real_eval.trials} seed=${seed}
+        record=${real_eval.record} episode.max_actions=${episode.max_actions} out=runs/real_eval/${key} device=${device}
       params:
         - device
         - grasp
+        - episode.max_actions
         - real_eval
         - seed
       deps:
@@ -776,10 +802,12 @@ stages:
     do:
       cmd: >-
         python -m pipelines.demo planner=${item} planner.budget=${demo.budget} seed=${seed} out=runs/demo/${item}
-        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning} device=${device}
+        grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
+        episode.max_actions=${episode.max_actions} device=${device}
       params:
         - device
         - grasp
+        - episode.max_actions
         - demo
         - seed
       deps:

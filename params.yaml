@@ -1,3 +1,16 @@
+grasp:
+  execution: gpn_checked
+  planning: gpn_checked
+train_ppn:
+  model: ppn_state
+  stage1_epochs: 6
+  stage1_validate_epochs: 0
+  stage2_epochs: 1
+episode:
+  _target_: more.evaluation.episode.EpisodeConfig
+  max_actions: 15
+  grasp_threshold: 0.8
+  disagreement: push
 profile_name: default
 collect_grasp:
   scenes: 120
@@ -12,14 +25,6 @@ collect_push:
   trials: 1
   budget: 300
   workers: 2
-train_ppn:
-  model: ppn_state
-  stage1_epochs: 6
-  stage1_validate_epochs: 0
-  stage2_epochs: 1
-grasp:
-  execution: gpn_checked
-  planning: gpn_checked
 evaluate:
   suites:
   - hard
@@ -30,6 +35,7 @@ evaluate:
   trials: 1
   limit: 0
   workers: 1
+  record: none
 ablate:
   suite: hard
   fractions:
@@ -48,6 +54,7 @@ real_eval:
   suite: hard
   cases: 6
   trials: 1
+  record: none
 demo:
   budget: 10
 lifelong:

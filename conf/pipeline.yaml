@@ -4,7 +4,9 @@
 #   dvc repro                              # the committed params.yaml: the default profile
 #   dvc exp run -S profile=tiny            # recompose with another profile (tiny | default | full | paper)
 #   dvc exp run -S evaluate.trials=5       # or change one value; DVC reruns what depends on it
-# tests/test_pipeline.py checks that params.yaml equals the default composition.
+# tests/test_pipeline.py checks that params.yaml equals the default composition. Every entry point's
+# config includes the same profile (`- profile: default`) for its defaults, so a stage's command without
+# the profile's values plays the same (checked there too), into runs/manual/ instead of the stage's outs.
 defaults:
   - profile: default
   - _self_

@@ -1,19 +1,21 @@
 # The robot stage (pipelines/real_eval.py): a planner through a robot (robot=sim_real | ur5e),
 # planning on perceived poses; episodes.csv, summary.csv (plan_s = planning only), perception.csv.
+# The defaults are the profile's (conf/profile/default.yaml): its grasp evaluators, episode rules and
+# real_eval section, as dvc.yaml's real_eval@* stages pass them; a hand run writes under runs/manual/.
 defaults:
+  - profile: default    # the pipeline's settings (package _global_: real_eval.trials, grasp.execution, episode ...)
   - sim: default
-  - episode: default    # action cap, grasp threshold
-  - grasp@grasp.execution: analytic
-  - grasp@grasp.planning: analytic
+  - grasp@grasp.execution: ${evaluators/execution}   # the profile's (grasp.execution)
+  - grasp@grasp.planning: ${evaluators/planning}     # the profile's (grasp.planning)
   - planner: more
-  - cases: hard
+  - cases: hard         # the profile's real_eval.suite (tests/test_pipeline.py checks they agree)
   - robot: sim_real
   - _self_
 
-trials: 1
-limit: 6              # the paper's robot evaluation: six hard cases
+trials: ${real_eval.trials}
+limit: ${real_eval.cases}   # the paper's robot evaluation: six hard cases
 seed: 0
-record: first
+record: ${real_eval.record}   # first (trial of each case) | all | none
 perception:
   _target_: more.robot.perception.PerceptionConfig
   margin: 0.06
@@ -31,7 +33,7 @@ perception:
   branch_levels: 2
   block_cost: 40.0
   edge_weight: 1.0
-out: runs/real_eval/${cases.suite}/${planner.name}-${planner.budget}
+out: runs/manual/real_eval/${cases.suite}/${planner.name}-${planner.budget}   # hand runs; the stages: runs/real_eval/
 device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 
@@ -39,7 +41,7 @@ hydra:
   run:
     dir: ${out}/.hydra-run
   sweep:
-    dir: runs/real_eval/.multirun
+    dir: runs/manual/real_eval/.multirun
     subdir: ${hydra.job.num}
   job:
     chdir: false

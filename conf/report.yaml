@@ -1,8 +1,9 @@
 # The report (reports/build.py): the paper's tables and figures rebuilt from stage outputs into
-# ${out}/REPORT.md. Any evaluated suite can fill a table: e.g. after
+# ${out}/REPORT.md (a hand run: runs/manual/report; the report stage: reports/out). Any evaluated suite
+# can fill a table: e.g. after
 #   python -m pipelines.evaluate planner=more planner.budget=50 cases=dir \
-#       cases.path=../shared/paper-cases/simple out=runs/evaluate/paper_simple/more-50   (and mcts, ppn)
-# run `python -m reports.build table2.suite=paper_simple`.
+#       cases.path=../shared/paper-cases/simple out=runs/manual/evaluate/paper_simple/more-50   (and mcts, ppn)
+# run `python -m reports.build evaluate=runs/manual/evaluate table2.suite=paper_simple`.
 defaults:
   - grasp@grasp: analytic        # the tree figure's planning evaluator
   - planner@tree.planner: more   # the tree figure's search
@@ -30,7 +31,7 @@ params: params.yaml              # the profile that produced the runs (provenanc
 tree:
   budget: 10
   seed: 0
-out: reports/out
+out: runs/manual/report   # hand runs; the report stage: reports/out
 
 hydra:
   output_subdir: null

@@ -1,7 +1,7 @@
-"""The ablation table: ``python -m pipelines.ablate [evaluate=runs/evaluate/hard] [out=runs/ablation.csv]``.
+"""The ablation table: ``python -m pipelines.ablate [main_runs=runs/evaluate/hard] [out=runs/manual/ablation.csv]``.
 
 Reads the evaluation runs (never reruns them) and writes one row per method x training data x depth
-x budget (``more.evaluation.results.ablation_table``); DVC plots it.
+x budget (``more.evaluation.results.ablation_table``); DVC plots it (the ablate stage: ``out=runs/ablation.csv``).
 """
 
 from __future__ import annotations
@@ -21,9 +21,10 @@ log = logging.getLogger(__name__)
 
 @hydra.main(config_path=CONF, config_name="ablate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    table = ablation_table(cfg.evaluate, cfg.ablate, cfg.ppn, (str(cfg.grasp.execution), str(cfg.grasp.planning)))
+    table = ablation_table(cfg.main_runs, cfg.ablate_runs, cfg.ppn,
+                           (str(cfg.grasp.execution), str(cfg.grasp.planning)))
     if table.empty:
-        raise SystemExit(f"no evaluation runs under {cfg.evaluate} or {cfg.ablate}")
+        raise SystemExit(f"no evaluation runs under {cfg.main_runs} or {cfg.ablate_runs}")
     out = Path(cfg.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, table)

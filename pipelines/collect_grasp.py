@@ -1,4 +1,4 @@
-"""Collect self-supervised grasp data: ``python -m pipelines.collect_grasp scenes=80 out=runs/grasp_data``.
+"""Collect self-supervised grasp data: ``python -m pipelines.collect_grasp scenes=80 [out=runs/manual/grasp_data]``.
 
 Resumable: complete scene shards are kept, the rest regenerated from the same seeds.
 """

@@ -1,7 +1,9 @@
 """The demo: one recorded MCTS episode on the first generated adversarial case (or ``case=<file>``).
 
-    python -m pipelines.demo [seed=0] [planner.budget=10] [case=path/to/case.txt] [out=runs/demo]
+    python -m pipelines.demo [seed=0] [planner.budget=10] [case=path/to/case.txt] [out=runs/manual/demo/mcts]
     python -m pipelines.demo record=live      # and watch it in a viewer started first: make view
+
+Defaults are the profile's (``conf/demo.yaml``); the demo@<planner> stages write ``runs/demo/<planner>``.
 """
 
 from __future__ import annotations

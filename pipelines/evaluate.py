@@ -1,12 +1,18 @@
 """Evaluate a planner on a case suite (docs/DESIGN.md §4 contract).
 
+    python -m pipelines.evaluate planner=more planner.budget=10 cases=hard   # the report's MORE-10 row, by hand
     python -m pipelines.evaluate planner=mcts planner.budget=10 cases=dir cases.path=<folder> \
         trials=5 seed=0 out=<dir> [record=first|all|none|live] [limit=N]
     python -m pipelines.evaluate planner=more cases=simple      # cases=hard (default) | simple | dir
+    python -m pipelines.evaluate profile=tiny planner=more      # another profile's settings (conf/profile/)
     python -m pipelines.evaluate -m planner.budget=10,20,50      # one output folder per budget
     python -m pipelines.evaluate workers=2 [executor=ray] [ray=cluster]   # trials in parallel (times not comparable)
     python -m pipelines.evaluate planner=mcts planner.workers=2      # each search in parallel (2 planning processes)
     python -m pipelines.evaluate -m hydra/launcher=joblib hydra.launcher.n_jobs=2 planner=mcts,more  # jobs in parallel
+
+Defaults are the profile's (``conf/evaluate.yaml``): a run without overrides but its planner, budget and
+suite plays the pipeline's row of them, into ``runs/manual/evaluate/<suite>/<planner>-<N>`` (the
+evaluate_* stages write ``runs/evaluate/``, DVC's outputs).
 """
 
 from __future__ import annotations

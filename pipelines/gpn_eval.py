@@ -1,6 +1,8 @@
 """Compare grasp evaluators on held-out scenes: ``python -m pipelines.gpn_eval [scenes=60] [gpn.model_dir=...]``.
 
-Writes grasps.csv (one row per evaluator, scene and target), summary.csv and metrics.json (DVC metrics).
+Writes grasps.csv (one row per evaluator, scene and target), summary.csv and metrics.json (DVC metrics)
+into ``runs/manual/gpn_eval`` (the gpn_eval stage: ``runs/gpn_eval``). Scenes and post-check modes are
+the profile's (``conf/gpn_eval.yaml``; every mode: ``post_checks=[none,reference,stable]``).
 """
 
 from __future__ import annotations

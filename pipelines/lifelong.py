@@ -1,12 +1,13 @@
 """The interleaving (lifelong) loop, one round (``more.evaluation.lifelong``, ``conf/lifelong.yaml``)::
 
-    python -m pipelines.lifelong round=1 prev=runs/train_ppn/stage2 'data=[runs/push_data]' out=runs/lifelong/round-1
-    python -m pipelines.lifelong round=2 prev=runs/lifelong/round-1/ppn \\
-        'data=[runs/push_data,runs/lifelong/round-1/data]' out=runs/lifelong/round-2
-    python -m pipelines.lifelong rounds=3     # rounds 1..3 in sequence under root=runs/lifelong
+    python -m pipelines.lifelong round=1 prev=runs/train_ppn/stage2 'data=[runs/push_data]'  # -> runs/manual/lifelong
+    python -m pipelines.lifelong round=2 prev=runs/manual/lifelong/round-1/ppn \\
+        'data=[runs/push_data,runs/manual/lifelong/round-1/data]'
+    python -m pipelines.lifelong rounds=3     # rounds 1..3 in sequence under root=runs/manual/lifelong
 
 Prints each round's collection, fine-tune and evaluation (actions and time), then the rounds table
-(round 0 included when its outputs exist). A finished round run again does no work.
+(round 0 included when its outputs exist). A finished round run again does no work. Defaults are the
+profile's (``conf/lifelong.yaml``); the lifelong@<k> stages write ``runs/lifelong/round-<k>`` (root=runs/lifelong).
 """
 
 from __future__ import annotations

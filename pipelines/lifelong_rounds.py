@@ -1,6 +1,7 @@
-"""The lifelong rounds table: ``python -m pipelines.lifelong_rounds table.last=K [root=runs/lifelong]``
-writes ``${table.out}`` (``runs/lifelong/rounds.csv``): round 0 (collect_push's MCTS data, train_ppn,
-the main evaluation of MORE-N on the rounds' cases and trials) and rounds 1..K (``more.evaluation.lifelong``)."""
+"""The lifelong rounds table: ``python -m pipelines.lifelong_rounds table.last=K [root=runs/manual/lifelong]``
+writes ``${table.out}`` (``${root}/rounds.csv``; the lifelong_rounds stage: root=runs/lifelong): round 0
+(collect_push's MCTS data, train_ppn, the main evaluation of MORE-N on the rounds' cases and trials) and
+rounds 1..K (``more.evaluation.lifelong``)."""
 
 from __future__ import annotations
 

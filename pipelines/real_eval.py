@@ -2,10 +2,13 @@
 
     python -m pipelines.real_eval planner=more planner.budget=10 [robot=sim_real] [limit=6] \
         trials=1 seed=0 out=<dir> [record=first|all|none] [robot/perturbation=none]
+    python -m pipelines.real_eval planner=mcts planner.budget=10   # the report's robot-stage MCTS-10 row, by hand
     python -m pipelines.real_eval robot=ur5e robot.dry_run=false robot.host=<ip> robot.calibration=<file>
 
 Writes episodes.csv and summary.csv (as pipelines.evaluate; plan_s holds planning only),
-perception.csv and perception.json (pose errors against the hidden truth, sim_real only).
+perception.csv and perception.json (pose errors against the hidden truth, sim_real only). Defaults
+are the profile's (``conf/real_eval.yaml``), the output ``runs/manual/real_eval/<suite>/<planner>-<N>``
+(the real_eval@* stages write ``runs/real_eval/``).
 """
 
 from __future__ import annotations

@@ -1,5 +1,8 @@
 """Train the grasp network: ``python -m pipelines.train_gpn [model=gpn_fast] [train.epochs=30]``.
 
+The epochs are the profile's (``conf/train_gpn.yaml``); the output ``runs/manual/train_gpn`` (the
+train_gpn stage writes ``runs/train_gpn``).
+
 Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, metrics.json/csv.
 """
 

@@ -1,8 +1,11 @@
 """Train the push network, one stage per run (``conf/train_ppn.yaml``)::
 
-    python -m pipelines.train_ppn                                          # stage 1
-    python -m pipelines.train_ppn train=ppn_stage2 out=runs/train_ppn/stage2  # stage 2 from stage 1
+    python -m pipelines.train_ppn                          # stage 1 -> runs/manual/train_ppn/stage1
+    python -m pipelines.train_ppn train=ppn_stage2         # stage 2 from the pipeline's stage 1 -> .../stage2
     python -m pipelines.train_ppn 'data=[runs/push_data,runs/lifelong/round-1/data]'  # a union of folders
+
+The network and epochs are the profile's (``conf/train_ppn.yaml``); the train_ppn_stage{1,2} stages
+write ``runs/train_ppn/``.
 
 Resumes from ``<out>/checkpoint.pt`` when present; writes model.pt, model.json, metrics.json/csv.
 """

@@ -17,6 +17,8 @@ from more.world.config import SimConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
+# The demo's evaluators are the profile's (the trained GPN, runs/train_gpn); these tests need none
+ANALYTIC = ["grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
 
 
 def env() -> dict[str, str]:
@@ -27,18 +29,23 @@ def env() -> dict[str, str]:
 
 def test_config_composes_into_the_library_objects():
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("demo", overrides=["sim.push_speed=0.15", "episode.max_actions=2", "planner.budget=4"])
+        cfg = compose("demo", overrides=["sim.push_speed=0.15", "episode.max_actions=2", "planner.budget=4",
+                                         *ANALYTIC])
+        default = compose("demo")
     sim = instantiate(cfg.sim)
     assert isinstance(sim, SimConfig) and sim.push_speed == 0.15
     assert sim == SimConfig(push_speed=0.15)  # the yaml mirrors the dataclass defaults
     assert instantiate(cfg.grasp.execution).config.centre_radius == 2.0
     assert cfg.grasp.planning == cfg.grasp.execution
-    assert instantiate(cfg.planner).search.budget == 4
+    assert instantiate(cfg.planner).search.budget == 4 and instantiate(cfg.episode).max_actions == 2
+    # the defaults: the profile's (the demo@* stages'), written where no DVC stage writes
+    assert default.planner.budget == default.demo.budget == 10 and default.grasp.execution._target_.endswith("GPNGrasp")
+    assert default.out == "runs/manual/demo/mcts" and default.record is True
 
 
 def run_demo(out: Path, *overrides: str) -> dict:
-    subprocess.run([sys.executable, "-m", "pipelines.demo", f"out={out}", *overrides], cwd=ROOT, env=env(),
-                   check=True, capture_output=True, text=True)
+    subprocess.run([sys.executable, "-m", "pipelines.demo", f"out={out}", *ANALYTIC, *overrides], cwd=ROOT,
+                   env=env(), check=True, capture_output=True, text=True)
     return json.loads((out / "result.json").read_text())
 
 

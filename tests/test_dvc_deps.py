@@ -3,7 +3,15 @@ the project modules its ``python -m`` command imports, transitively (lazy import
 included), the modules its composed config instantiates (``_target_``) and the config files Hydra
 composes for it (the primary config and every group choice) must each be covered by one of the
 stage's deps: the file itself or a folder above it. Otherwise a change there would leave the stage
-"up to date" when it is not."""
+"up to date" when it is not.
+
+The profile is the exception. Every entry point's config includes it (``- profile: default``) for its
+defaults, but its files (``conf/profile/``, and the groups its own defaults list selects:
+``conf/evaluators/``, ``conf/ppn_model/``, ``conf/episode/``) are what ``params.yaml`` holds: a stage
+gets those values as overrides on its command and tracks them as ``params``, and
+tests/test_pipeline.py checks that no stage's config takes anything from the profile its command
+does not pass. So they are no file deps (an edit of one profile would rerun every stage), and the
+profile's sections a stage carries unchanged add no ``_target_`` of theirs."""
 
 from __future__ import annotations
 
@@ -13,6 +21,7 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 PROJECT = ("more", "pipelines", "reports")
@@ -100,25 +109,49 @@ def targets(node) -> set[str]:
     return set()
 
 
-def composed(module: str, args: list[str]) -> tuple[set[Path], set[str]]:
-    """(config files Hydra composes for the command, modules its config instantiates)."""
+def _compose(name: str, overrides: list[str]):
     from hydra import compose, initialize_config_dir  # noqa: PLC0415
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        return compose(name, overrides=overrides, return_hydra_config=True)
+
+
+def _user_choices(cfg) -> dict[str, str]:
+    return {g: c for g, c in cfg.hydra.runtime.choices.items()
+            if c is not None and not g.startswith("hydra") and g.split("/")[0] != "hydra"}
+
+
+@cache
+def profile_groups() -> frozenset[str]:
+    """The config groups of the profile's defaults tree: ``profile`` and what it selects (the choices of
+    ``conf/pipeline.yaml``'s composition, the one ``params.yaml`` is)."""
+    return frozenset(_user_choices(_compose("pipeline", [])))
+
+
+@cache
+def params() -> dict:
+    return yaml.safe_load((ROOT / "params.yaml").read_text())
+
+
+def composed(module: str, args: list[str]) -> tuple[set[Path], set[str]]:
+    """(config files Hydra composes for the command, modules its config instantiates), the profile's
+    files and the profile's sections it carries unchanged left out (the module docstring)."""
     from omegaconf import OmegaConf  # noqa: PLC0415
 
     name = config_name(module)
     if name is None:
         return set(), set()
     overrides = [a for a in args if "=" in a and not a.startswith("-")]
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose(name, overrides=overrides, return_hydra_config=True)
+    cfg = _compose(name, overrides)
     files = {ROOT / "conf" / f"{name}.yaml"}
-    for group, choice in cfg.hydra.runtime.choices.items():
-        if choice is None or group.startswith("hydra") or "/" in group and group.split("/")[0] == "hydra":
-            continue
-        files.add(ROOT / "conf" / group.split("@")[0] / f"{choice}.yaml")
+    for group, choice in _user_choices(cfg).items():
+        if group not in profile_groups():
+            files.add(ROOT / "conf" / group.split("@")[0] / f"{choice}.yaml")
     plain = OmegaConf.to_container(cfg, resolve=False)
     plain.pop("hydra", None)
-    modules = {t.rsplit(".", 1)[0] for t in targets(plain)}
+    resolved = OmegaConf.to_container(OmegaConf.create(plain), resolve=True)
+    carried = [k for k, v in params().items() if resolved.get(k) == v]  # the profile's, untouched
+    modules = {t.rsplit(".", 1)[0] for t in targets({k: v for k, v in plain.items() if k not in carried})}
     return {f for f in files if f.is_file()}, modules
 
 
@@ -173,10 +206,23 @@ def test_the_check_catches_a_removed_dep(stages):
 
 
 def test_the_derivation_follows_lazy_imports_and_config_targets():
-    need = required("python -m pipelines.evaluate planner=more cases=hard")
+    analytic = "grasp@grasp.execution=analytic grasp@grasp.planning=analytic"
+    need = required(f"python -m pipelines.evaluate planner=more cases=hard {analytic}")
     rel = {str(f.relative_to(ROOT)) for f in need}
     assert {"more/learning/ppn/prior.py", "conf/planner/more.yaml", "conf/cases/hard.yaml",
             "conf/evaluate.yaml", "more/world/suites.py", "more/__init__.py"} <= rel
     assert "more/learning/gpn/evaluator.py" not in rel, "the analytic evaluator needs no network"
     gpn = {str(f.relative_to(ROOT)) for f in required("python -m pipelines.evaluate grasp@grasp.execution=gpn")}
     assert {"more/learning/gpn/evaluator.py", "conf/grasp/gpn.yaml"} <= gpn
+    default = {str(f.relative_to(ROOT)) for f in required("python -m pipelines.evaluate")}
+    assert {"more/learning/gpn/evaluator.py", "conf/grasp/gpn_checked.yaml"} <= default, "the profile's GPN"
+
+
+def test_the_profile_is_params_not_a_file_dep():
+    assert {"profile", "evaluators/execution", "evaluators/planning", "ppn_model", "episode"} <= profile_groups()
+    files, modules = composed("pipelines.train_gpn", ["train.epochs=1"])
+    rel = {str(f.relative_to(ROOT)) for f in files}
+    assert rel == {"conf/train_gpn.yaml", "conf/model/gpn_fast.yaml", "conf/train/gpn.yaml"}
+    assert "more.evaluation.episode" not in modules, "the profile's episode section: carried, not used"
+    files, modules = composed("pipelines.evaluate", ["episode.max_actions=3"])
+    assert "more.evaluation.episode" in modules and "more.learning.gpn.evaluator" in modules

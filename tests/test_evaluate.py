@@ -22,6 +22,8 @@ from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
 
 ROOT = Path(__file__).resolve().parents[1]
+# The entry point's evaluators are the profile's (the trained GPN, runs/train_gpn); these tests need none
+ANALYTIC = ["grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
 BLUE = tuple(c / 255 for c in PALETTE[0])
 GREY = tuple(c / 255 for c in PALETTE[5])
 
@@ -57,7 +59,21 @@ def test_evaluate_config_composes_and_shrinks():
         cfg = compose("evaluate", overrides=["planner.budget=3", "trials=1", "cases=dir", "cases.path=/x"])
     planner = instantiate(cfg.planner)
     assert isinstance(planner, TreePlanner) and planner.search.budget == 3 and planner.search.max_depth == 4
-    assert cfg.out == "runs/evaluate/dir-x/mcts-3" and cfg.cases.path == "/x"
+    assert cfg.out == "runs/manual/evaluate/dir-x/mcts-3" and cfg.cases.path == "/x"  # a hand run: no DVC output
+
+
+def test_evaluate_defaults_are_the_profiles():
+    """No overrides: the default profile's evaluators, trials, limit, recording and episode rules (those of
+    the pipeline's evaluate_* stages; tests/test_pipeline.py compares every stage); profile=tiny: tiny's."""
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("evaluate")
+        tiny = compose("evaluate", overrides=["profile=tiny", "record=first"])
+    for role in ("execution", "planning"):
+        node = cfg.grasp[role]
+        assert node._target_.endswith("GPNGrasp") and (node.post_checks, node.model_dir) == ("stable", "runs/train_gpn")
+    assert (cfg.trials, cfg.limit, cfg.record, cfg.workers, cfg.episode.max_actions) == (1, 0, "none", 1, 15)
+    assert (tiny.trials, tiny.limit, tiny.record, tiny.episode.max_actions) == (1, 1, "first", 5)
+    assert tiny.grasp == cfg.grasp, "tiny plays the default profile's evaluators"
 
 
 def _write_cases(folder: Path) -> Path:
@@ -75,7 +91,7 @@ def _write_cases(folder: Path) -> Path:
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
     env = dict(rerun_cli_env(), PYTHONUNBUFFERED="1")
-    return subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=env,
+    return subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args, *ANALYTIC], cwd=ROOT, env=env,
                           capture_output=True, text=True)
 
 
@@ -83,7 +99,7 @@ def test_cli_writes_the_contract_csvs_and_verified_recordings(tmp_path):
     folder = _write_cases(tmp_path / "cases")
     out = tmp_path / "out"
     r = _cli("planner=mcts", "planner.budget=3", "cases=dir", f"cases.path={folder}", "trials=2", "seed=0",
-             f"out={out}")
+             "record=first", f"out={out}")
     assert r.returncode == 0, r.stderr[-2000:]
     episodes = pd.read_csv(out / "episodes.csv")
     assert list(episodes.columns[: len(EPISODE_COLUMNS)]) == EPISODE_COLUMNS and len(episodes) == 4

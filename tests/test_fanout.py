@@ -240,6 +240,7 @@ def test_joblib_multirun_runs_two_jobs(tmp_path):
     r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", "-m", "hydra/launcher=joblib",
                         "hydra.launcher.n_jobs=2", "seed=0,1", "planner.budget=2", "cases=dir",
                         f"cases.path={folder}", "trials=1", "record=none", f"out={tmp_path}/out/s${{seed}}",
+                        "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic",
                         f"hydra.sweep.dir={tmp_path / 'mr'}"], cwd=ROOT, env=env, capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]

@@ -86,7 +86,8 @@ def test_execution_and_planning_evaluators_compose_independently(tmp_path):
     (folder / "model.json").write_text('{"model": "gpn_fast", "kwargs": {}}')
     gpn = [f"grasp.execution.model_dir={folder}", "grasp.execution.device=cpu"]
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        mixed = compose("evaluate", overrides=["grasp@grasp.execution=gpn_checked", *gpn])
+        mixed = compose("evaluate", overrides=["grasp@grasp.execution=gpn_checked", "grasp@grasp.planning=analytic",
+                                                 *gpn])
         both = compose("evaluate", overrides=["grasp@grasp.execution=gpn", "grasp@grasp.planning=gpn", *gpn,
                                               f"grasp.planning.model_dir={folder}", "grasp.planning.device=cpu"])
     execution, planning = grasp_evaluators(mixed.grasp)

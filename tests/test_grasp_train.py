@@ -171,7 +171,8 @@ def test_gpn_eval_entry_point_composes_and_writes_its_metrics(data, tmp_path):
     train(data, tmp_path / "m", cfg(epochs=1), progress=False)
     out = tmp_path / "eval"
     r = subprocess.run([sys.executable, "-m", "pipelines.gpn_eval", f"gpn.model_dir={tmp_path / 'm'}", "scenes=1",
-                        "targets=1", f"out={out}"], cwd=ROOT, capture_output=True, text=True, timeout=300,
+                        "targets=1", "post_checks=[none,reference,stable]", f"out={out}"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300,
                        env={**os.environ, "CI": "1"})
     assert r.returncode == 0, r.stderr[-2000:]
     metrics = json.loads((out / "metrics.json").read_text())

@@ -56,7 +56,8 @@ def overrides(r0: dict) -> list[str]:
             "collect.base=3", "collect.arrangements=1", "collect.switches=[0,1]", "collect.planner.budget=2",
             "collect.workers=1", "train.epochs=1", "train.batch_size=8", "evaluate.planner.budget=2",
             "evaluate.limit=1", f"evaluate.cases.folder={root / 'cases'}", f"round0.data={r0['data']}",
-            f"round0.train=[{r0['ppn']}]", f"round0.eval={root / 'no-eval'}"]
+            f"round0.train=[{r0['ppn']}]", f"round0.eval={root / 'no-eval'}",
+            "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
 
 
 def rounds_of(cfg):

@@ -69,7 +69,7 @@ def test_config_composes_to_the_reference_settings():
         cfg = compose("evaluate", overrides=["planner=more", "planner.budget=20"])
     s = instantiate(cfg.planner.search)
     assert (s.c, s.top_m, s.rules, s.max_depth, s.early_after) == (0.0, 3, "more", 2, -1)
-    assert cfg.out == "runs/evaluate/hard/more-20" and cfg.planner.prior.model_dir == "runs/train_ppn/stage2"
+    assert cfg.out == "runs/manual/evaluate/hard/more-20" and cfg.planner.prior.model_dir == "runs/train_ppn/stage2"
 
 
 class Recording:

@@ -1,16 +1,24 @@
 """The DVC pipeline: params.yaml is conf/pipeline.yaml composed (what `dvc exp run` would write),
-every stage command composes with its entry point's Hydra config, the profiles scale as documented
-(the lifelong rounds chained), and the tiny profile runs the whole pipeline (`dvc exp run -S
-profile=tiny`) in a temporary copy, producing the report and every figure, with `dvc status` clean
-right after."""
+every stage command composes with its entry point's Hydra config, an entry point run by hand plays what
+its stage plays (its defaults are the profile's, under every profile) and writes under runs/manual/, no
+stage config takes a profile value its command does not pass, the profiles scale as documented (the
+lifelong rounds chained), and the tiny profile runs the whole pipeline (`dvc exp run -S profile=tiny`)
+in a temporary copy with the default profile's grasp evaluators, producing the report and every figure,
+with `dvc status` clean right after, and again after every command the README documents."""
 
 from __future__ import annotations
 
+import ast
 import os
+import re
 import shlex
 import shutil
+import socket
 import subprocess
 import sys
+import tempfile
+import time
+from functools import cache
 from pathlib import Path
 
 import pandas as pd
@@ -19,12 +27,18 @@ import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from more.infra.resume import read_header
+from more.infra.stamp import file_digest
+from more.viz import rerun_executable
+from more.viz.view import live_url, start_viewer, stop_viewer
 from pipelines.params import compose_params
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_OF = {"pipelines.ablate": "ablate", "reports.build": "report", "pipelines.lifelong_rounds": "lifelong"}
 FIGURES = ("fig_actions_per_case.png", "fig_time_per_case.png", "fig_ablation.png", "fig_ppn_io.png",
            "fig_tree.png", "fig_ppn_labels.png")
+PROFILES = ("default", "tiny", "full", "paper", "claim")
+TIME = ["plan_s", "exec_s", "total_s"]
 
 
 def profile(name: str) -> dict:
@@ -55,6 +69,10 @@ def test_profiles_scale_as_documented():
     assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
     assert (default["real_eval"]["cases"], default["real_eval"]["trials"], full["real_eval"]["trials"]) == (6, 1, 5)
     assert tiny["real_eval"]["cases"] < default["real_eval"]["cases"]
+    # CI plays what the report plays: the default's grasp evaluators, fewer actions per episode
+    assert tiny["grasp"] == default["grasp"] == {"execution": "gpn_checked", "planning": "gpn_checked"}
+    assert tiny["episode"]["max_actions"] < default["episode"]["max_actions"] == 15
+    assert all(p["evaluate"]["record"] == p["real_eval"]["record"] == "none" for p in (tiny, default, full, paper))
     lifelong = [p["lifelong"] for p in (tiny, default, full, paper)]
     assert [len(ll["rounds"]) for ll in lifelong] == [1, 1, 3, 3] and [ll["last"] for ll in lifelong] == [1, 1, 3, 3]
     assert tiny["lifelong"]["arrangements"] == 1 and tiny["lifelong"]["limit"] == 1
@@ -116,6 +134,255 @@ def test_every_stage_command_composes_with_its_config():
     assert composed >= len(expected)
 
 
+# A hand run plays what its stage plays. For each entry point, the overrides of its stage commands that
+# carry a params value it defaults to (conf/<config>.yaml interpolates the profile's): leaving them out of
+# the command changes nothing. COMMON holds those of every entry point that has the key.
+COMMON = {"seed": "seed", "device": "device", "executor": "executor", "episode.max_actions": "episode.max_actions",
+          "grasp@grasp.execution": "grasp.execution", "grasp@grasp.planning": "grasp.planning"}
+LIFELONG = {"collect.base": "collect_push.arrangements", "collect.arrangements": "lifelong.arrangements",
+            "collect.switches": "lifelong.switches", "collect.trials": "lifelong.trials",
+            "collect.planner.budget": "lifelong.budget", "collect.workers": "lifelong.workers",
+            "collect.executor": "executor", "train.epochs": "lifelong.epochs",
+            "evaluate.planner.budget": "lifelong.eval_budget", "evaluate.limit": "lifelong.limit",
+            "evaluate.trials": "lifelong.eval_trials"}
+DEFAULTS = {
+    "pipelines.collect_grasp": {"scenes": "collect_grasp.scenes"},
+    "pipelines.train_gpn": {"train.epochs": "train_gpn.epochs"},
+    "pipelines.gpn_eval": {"scenes": "gpn_eval.scenes", "post_checks": "gpn_eval.post_checks"},
+    "pipelines.collect_push": {"cases.n_cases": "collect_push.arrangements", "switches": "collect_push.switches",
+                               "trials": "collect_push.trials", "planner.budget": "collect_push.budget",
+                               "workers": "collect_push.workers"},
+    "pipelines.train_ppn": {"model": "train_ppn.model", "train.epochs": ("train_ppn.stage1_epochs",
+                                                                         "train_ppn.stage2_epochs"),
+                            "train.validate_epochs": "train_ppn.stage1_validate_epochs"},
+    "pipelines.evaluate": {"trials": "evaluate.trials", "limit": "evaluate.limit", "record": "evaluate.record",
+                           "workers": "evaluate.workers"},
+    "pipelines.real_eval": {"cases": "real_eval.suite", "limit": "real_eval.cases", "trials": "real_eval.trials",
+                            "record": "real_eval.record"},
+    "pipelines.demo": {"planner.budget": "demo.budget"},
+    "pipelines.lifelong": LIFELONG,
+    "pipelines.lifelong_rounds": LIFELONG,
+    "pipelines.ablate": {"grasp.execution": "grasp.execution", "grasp.planning": "grasp.planning"},
+}
+# Overrides that carry a params value the entry point does not default to: where the work runs (params'
+# ray_address `local` is conf/ray/local.yaml's address null, a Ray instance for the run, spelt for DVC) and
+# the stage's own knobs (an ablation cell's trials, suite and budget are the ablation's, the entry point's
+# are the main evaluation's; the rounds table's last round is the chain's, a hand run's its own round).
+WHERE = {"ray.address"}
+STAGE_KNOBS = {("ablate_more", "trials"), ("ablate_more", "cases"), ("ablate_depth", "trials"),
+               ("ablate_depth", "cases"), ("ablate_grasp", "trials"), ("ablate_grasp", "planner.budget"),
+               ("ablate", "main_runs"), ("lifelong_rounds", "table.last")}
+
+
+@cache
+def rendered(name: str) -> dict[str, list[str]]:
+    """Every stage's commands as DVC renders dvc.yaml under profile ``name``'s params (a scratch project)."""
+    from dvc.repo import Repo  # noqa: PLC0415
+
+    scratch = Path(tempfile.mkdtemp(prefix=f"render-{name}-"))
+    try:
+        shutil.copy(ROOT / "dvc.yaml", scratch / "dvc.yaml")
+        (scratch / "params.yaml").write_text(compose_params([f"profile={name}"]))
+        Repo.init(str(scratch), no_scm=True).close()
+        with Repo(str(scratch)) as repo:
+            return {s.name: s.cmd if isinstance(s.cmd, list) else [s.cmd] for s in repo.index.stages}
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+@cache
+def templates() -> dict[str, list[str]]:
+    """dvc.yaml's command templates by stage (``${...}`` as written), foreach/matrix stages by their name."""
+    out = {}
+    for name, stage in yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"].items():
+        cmd = stage["cmd"] if "cmd" in stage else stage["do"]["cmd"]
+        out[name] = cmd if isinstance(cmd, list) else [cmd]
+    return out
+
+
+@cache
+def profile_keys() -> frozenset[str]:
+    """The top-level keys a profile sets (params.yaml's, less conf/pipeline.yaml's own)."""
+    own = set(OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "pipeline.yaml"))) - {"defaults"}
+    return frozenset(set(yaml.safe_load(compose_params())) - own)
+
+
+@cache
+def reads(module: str) -> frozenset[tuple[str, ...]]:
+    """The config paths an entry point reads (``cfg.grasp``, ``c.evaluate.planner``): attribute chains on
+    its config (``cfg``; ``c``, a round's copy) in its module and in the functions it imports from
+    other pipelines modules."""
+    def chains(tree: ast.AST) -> set[tuple[str, ...]]:
+        inner = {id(n.value) for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+        found = set()
+        for node in ast.walk(tree):
+            parts, n = [], node
+            while id(node) not in inner and isinstance(n, ast.Attribute):  # the longest chain only
+                parts, n = [n.attr, *parts], n.value
+            if parts and isinstance(n, ast.Name) and n.id in ("cfg", "c"):
+                found.add(tuple(parts))
+        return found
+
+    tree = ast.parse(ROOT.joinpath(*module.split(".")).with_suffix(".py").read_text())
+    found = chains(tree)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("pipelines."):
+            names = {a.name for a in node.names}
+            other = ast.parse(ROOT.joinpath(*node.module.split(".")).with_suffix(".py").read_text())
+            for fn in ast.walk(other):
+                if isinstance(fn, ast.FunctionDef) and fn.name in names:
+                    found |= chains(fn)
+    return frozenset(found)
+
+
+def view(cfg: dict, module: str) -> dict:
+    """What of a composed config an entry point runs on: the resolved node at every path it reads
+    (``trials``, resolved from the profile's ``${evaluate.trials}``; ``grasp``; ``episode``). Every
+    config includes the whole profile; the sections an entry point never reads are no settings of it."""
+    out = {}
+    for chain in reads(module):
+        node, path = cfg, []
+        for part in chain:
+            if not (isinstance(node, dict) and part in node):
+                break
+            node, path = node[part], [*path, part]
+        if path:
+            out[".".join(path)] = node
+    return out
+
+
+def differences(a: dict, b: dict, where: str = "") -> list[str]:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return [d for k in sorted(set(a) | set(b), key=str)
+                for d in differences(a.get(k, "<none>"), b.get(k, "<none>"), f"{where}.{k}" if where else str(k))]
+    return [] if a == b else [f"{where}: {a!r} != {b!r}"]
+
+
+def resolved(config: str, overrides: list[str]) -> dict:
+    """The composed config, resolved (inside an ``initialize_config_dir`` of conf/)."""
+    return OmegaConf.to_container(compose(config, overrides=list(overrides)), resolve=True)
+
+
+def config_of(module: str) -> str:
+    return CONFIG_OF.get(module, module.split(".")[1])
+
+
+def _carried(values) -> tuple[str, ...]:
+    return (values,) if isinstance(values, str) else tuple(values or ())
+
+
+def hand_command(stage: str, template: str, command: str) -> list[str]:
+    """The stage's command as one types it by hand: without the overrides that carry a value its entry
+    point defaults to (DEFAULTS, COMMON); every other override (the item's, literals, STAGE_KNOBS) kept."""
+    words, given = shlex.split(template), shlex.split(command)
+    assert len(words) == len(given), f"{stage}: a value with a space in `{command}`"
+    module = words[2]
+    defaults = {**COMMON, **DEFAULTS.get(module, {})}
+    kept = []
+    for word, value in zip(words[3:], given[3:], strict=True):
+        key, _, raw = word.partition("=")
+        if "${" not in raw or "${item" in raw or "${key}" in raw:
+            kept.append(value)  # a literal or the item's: the stage's identity
+            continue
+        m = re.fullmatch(r"\$\{([\w.]+)\}", raw)
+        if m and m.group(1) in _carried(defaults.get(key)):
+            continue  # the entry point's own default
+        assert key in WHERE or (stage.split("@")[0], key) in STAGE_KNOBS, (
+            f"{stage}: `{word}` carries a params value: make it {module}'s default (conf/ and DEFAULTS) or a "
+            f"STAGE_KNOB")
+        kept.append(value)
+    return ["python", "-m", module, *kept]
+
+
+def python_commands(stages: dict[str, list[str]]):
+    """(stage, template, command) of every `python -m pipelines.*|reports.*` command."""
+    for name, cmds in stages.items():
+        for template, cmd in zip(templates()[name.split("@")[0]], cmds, strict=True):
+            argv = shlex.split(cmd)
+            if argv[:2] == ["python", "-m"] and argv[2].startswith(("pipelines.", "reports.")):
+                yield name, template, cmd
+
+
+@pytest.mark.parametrize("name", PROFILES[:4])  # claim: default's but evaluate.trials
+def test_a_hand_run_plays_what_its_stage_plays(name):
+    """Under every profile, each stage command without the overrides its entry point defaults to
+    (``profile=<name>`` instead) composes the same settings: the profile's are every entry point's
+    defaults, so none can drift from the report's rows."""
+    seen, commands = set(), list(python_commands(rendered(name)))
+    profile_keys()  # composes params (a Hydra context of its own) before this one
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        for stage, template, cmd in commands:
+            module, hand = shlex.split(cmd)[2], hand_command(stage, template, cmd)
+            ran = resolved(config_of(module), shlex.split(cmd)[3:])
+            if "profile_name" in ran and name != "default":
+                hand.append(f"profile={name}")
+            typed = resolved(config_of(module), hand[3:])
+            gaps = differences(view(typed, module), view(ran, module))
+            assert not gaps, f"{stage}: `{shlex.join(hand)}` differs from its stage:\n  " + "\n  ".join(gaps[:10])
+            seen.add(stage.split("@")[0])
+    assert seen >= {"collect_grasp", "train_gpn", "gpn_eval", "collect_push", "train_ppn_stage1", "train_ppn_stage2",
+                    "evaluate_mcts", "evaluate_more", "evaluate_ppn", "ablate_train", "ablate_more", "ablate_grasp",
+                    "ablate", "lifelong", "lifelong_rounds", "real_eval", "demo", "report"}
+
+
+def test_no_stage_takes_from_the_profile_what_its_command_does_not_pass():
+    """conf/profile/ is no stage's file dep (tests/test_dvc_deps.py): every profile value a stage uses
+    must reach it through its command (and its params). Composed under each other profile, each command
+    of the default pipeline gives its entry point the same settings."""
+    commands = list(python_commands(rendered("default")))
+    profile_keys()
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        for stage, _, cmd in commands:
+            argv = shlex.split(cmd)
+            base = resolved(config_of(argv[2]), argv[3:])
+            if "profile_name" not in base:
+                continue  # the report's config includes no profile (it reads params.yaml)
+            for other in PROFILES[1:]:
+                gaps = differences(view(resolved(config_of(argv[2]), [*argv[3:], f"profile={other}"]), argv[2]),
+                                   view(base, argv[2]))
+                assert not gaps, f"{stage} takes from profile={other}:\n  " + "\n  ".join(gaps[:10])
+
+
+def test_the_hand_command_of_the_issue_composes_the_report_stage():
+    """`python -m pipelines.evaluate planner=more planner.budget=10 cases=hard` (trials=1 record=none
+    or not): the evaluate_more@hard-10 stage's config but its out, which is no DVC output."""
+    stage = shlex.split(rendered("default")["evaluate_more@hard-10"][0])[3:]
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        ran = resolved("evaluate", stage)
+        typed = [resolved("evaluate", ["planner=more", "planner.budget=10", "cases=hard", *extra])
+                 for extra in ([], ["trials=1", "record=none"])]
+    assert ran["out"] == "runs/evaluate/hard/more-10"
+    for cfg in typed:  # ray: where the work would run with executor=ray (params' `local`, conf/ray's null)
+        assert cfg["out"] == "runs/manual/evaluate/hard/more-10"
+        assert not differences({**cfg, "out": None, "ray": None}, {**ran, "out": None, "ray": None})
+    for role in ("execution", "planning"):
+        assert ran["grasp"][role]["_target_"].endswith("GPNGrasp") and ran["grasp"][role]["post_checks"] == "stable"
+    assert (ran["trials"], ran["record"], ran["seed"], ran["episode"]["max_actions"]) == (1, "none", 0, 15)
+
+
+HAND_RUNS = [("collect_grasp", []), ("train_gpn", []), ("gpn_eval", []), ("collect_push", []), ("train_ppn", []),
+             ("train_ppn", ["train=ppn_stage2"]), ("evaluate", []), ("evaluate", ["planner=ppn", "cases=simple"]),
+             ("real_eval", []), ("demo", ["planner=more"]), ("lifelong", []), ("lifelong", ["rounds=2"]),
+             ("ablate", []), ("report", [])]
+
+
+def test_hand_runs_write_under_runs_manual_never_into_a_dvc_output():
+    from dvc.repo import Repo  # noqa: PLC0415
+
+    with Repo(str(ROOT)) as repo:
+        pipeline = {str(o.def_path) for s in repo.index.stages for o in [*s.outs, *s.deps]
+                    if str(o.def_path).startswith("runs/")}
+    assert pipeline and not any(p.startswith("runs/manual") for p in pipeline)
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        for config, overrides in HAND_RUNS:
+            cfg = compose(config, overrides=overrides, return_hydra_config=True)
+            written = [cfg.out, *(cfg[k] for k in ("stats", "root") if k in cfg)]
+            written += [cfg.table.out] if "table" in cfg else []
+            written += [d for d in (cfg.hydra.run.dir, cfg.hydra.sweep.dir) if d != "." and "runs" in d]
+            for path in written:
+                assert str(path).startswith("runs/manual/"), f"{config} {overrides}: writes {path}"
+
+
 def _copy_project(dest: Path) -> None:
     """The working tree as a fresh clone would have it (tracked + untracked, not ignored)."""
     files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"], cwd=ROOT,
@@ -130,22 +397,41 @@ def _copy_project(dest: Path) -> None:
         subprocess.run(git + args, cwd=dest, check=True, capture_output=True)
 
 
-def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
+class Tiny:
+    """The temporary project the tiny profile ran in, and its commands."""
+
+    def __init__(self, project: Path, env: dict[str, str]) -> None:
+        self.project, self.env = project, env
+
+    def run(self, cmd: str, timeout: float | None = None) -> subprocess.CompletedProcess:
+        return subprocess.run(cmd, shell=True, cwd=self.project, env=self.env, capture_output=True, text=True,
+                              timeout=timeout)
+
+    def dvc(self, *args: str) -> subprocess.CompletedProcess:
+        return self.run(shlex.join(["dvc", *args]))
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory) -> Tiny:
+    """`dvc exp run -S profile=tiny` in a fresh copy of the project (a few minutes)."""
     if shutil.which("git") is None:
         pytest.skip("git is needed for a DVC project")
-    project = tmp_path / "project"
+    project = tmp_path_factory.mktemp("tiny") / "project"
     _copy_project(project)
     identity = {f"GIT_{who}_{what}": value for who in ("AUTHOR", "COMMITTER")
                 for what, value in (("NAME", "ci"), ("EMAIL", "ci@example.com"))}  # exp run commits refs
-    env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1", **identity,
+    # One torch thread per process: the two cores are shared (collect_push's two workers, other jobs), and
+    # an oversubscribed GPN forward took 885 ms against 46 ms on one thread (measured on this 2-core VM).
+    env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1", **identity,
                PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
-
-    def dvc(*args: str) -> subprocess.CompletedProcess:
-        return subprocess.run([str(Path(sys.executable).parent / "dvc"), *args], cwd=project, env=env,
-                              capture_output=True, text=True)
-
-    r = dvc("exp", "run", "-S", "profile=tiny")
+    run = Tiny(project, env)
+    r = run.dvc("exp", "run", "-S", "profile=tiny")
     assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
+    return run
+
+
+def test_tiny_profile_runs_the_whole_pipeline(tiny, tmp_path):
+    project = tiny.project
     assert yaml.safe_load((project / "params.yaml").read_text())["profile_name"] == "tiny"
     out = project / "reports" / "out"
     report = (out / "REPORT.md").read_text()
@@ -153,6 +439,7 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
         assert (out / name).stat().st_size > 1000, name
         assert f"]({name})" in report, name
     assert "Profile **tiny**" in report and "| ours | MORE-6 |" in report and "| paper | MCTS-50 | 2.69" in report
+    assert "`gpn_checked` executes a grasp" in report and "`gpn_checked` decides a search's terminal states" in report
     table3 = (out / "table3.md").read_text()  # the robot stage fed Table III
     assert "| ours | MORE-10 |" in table3 and "| ours | PPN |" in table3 and "| paper | MCTS-10 | 3.67" in table3
     assert "MORE-10 completes all cases" in report
@@ -165,24 +452,167 @@ def test_tiny_profile_runs_the_whole_pipeline(tmp_path):
     assert (rounds["cases"] == 1).all() and (rounds["eval"] == "MORE-3").all()
     assert "## Lifelong rounds" in report and "| 1 | MORE-10 | 1 |" in report and "| 0 | MCTS-20 | 4 |" in report
     assert (out / "lifelong.md").is_file()
-    status = dvc("status")
+    status = tiny.dvc("status")
     assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
-    metrics = dvc("metrics", "show")
+    metrics = tiny.dvc("metrics", "show")
     assert metrics.returncode == 0 and "runs/evaluate/hard/more-6/summary.json" in metrics.stdout
     assert "runs/real_eval/more-10/perception.json" in metrics.stdout
     assert "runs/lifelong/round-1/eval/summary.json" in metrics.stdout
-    plots = dvc("plots", "show", "-o", str(tmp_path / "plots"))
+    plots = tiny.dvc("plots", "show", "-o", str(tmp_path / "plots"))
     assert plots.returncode == 0 and (tmp_path / "plots" / "index.html").is_file(), plots.stderr
     assert undeclared(project) == [], "files the stages wrote that no stage declares"
 
 
+def test_tiny_evaluations_play_the_default_profiles_gpn_checked_pair(tiny):
+    """CI plays what the report plays: every evaluation of the main rows, the robot stage, the data and
+    depth ablations, the lifelong round and the demos executed and planned with the trained GPN
+    (post-checked), as their resume logs' stamps and the demos' saved configs record; the grasp ablation
+    with its own pair."""
+    runs = tiny.project / "runs"
+    gpn = file_digest(runs / "train_gpn" / "model.pt")
+    main = sorted(runs.glob("evaluate/*/*/episodes.jsonl"))
+    assert len(main) == 10, main  # 2 suites x (MCTS-3, MCTS-6, MORE-3, MORE-6, PPN)
+    logs = [*main, *runs.glob("real_eval/*/episodes.jsonl"), *runs.glob("ablate/data-*/more-*/episodes.jsonl"),
+            *runs.glob("ablate/depth-*/more-*/episodes.jsonl"), runs / "lifelong/round-1/eval/episodes.jsonl"]
+    assert len(logs) == 10 + 3 + 1 + 1 + 1
+    for log in logs:
+        settings = read_header(log)["settings"]
+        assert settings["config"]["episode"]["max_actions"] == 5, log
+        for role in ("execution", "planning"):
+            node = settings["config"]["grasp"][role]
+            assert (node["_target_"], node["post_checks"]) == ("more.learning.gpn.evaluator.GPNGrasp", "stable"), log
+            if "lifelong" not in log.parts:  # the round's stamp leaves model digests to the round (its PPN)
+                assert settings["inputs"][f"grasp.{role}.model_dir"] == gpn, log
+    episodes = pd.concat(pd.read_csv(log.parent / "episodes.csv") for log in main)
+    assert episodes["grasp_attempts"].sum() > 0, "the GPN called some state graspable"
+    for log in runs.glob("ablate/grasp-*/*/*/episodes.jsonl"):
+        grasp = read_header(log)["settings"]["config"]["grasp"]
+        assert {grasp[r]["_target_"] for r in grasp} == {"more.world.analytic_grasp.AnalyticGrasp"}, log
+    for planner in ("mcts", "more"):
+        saved = yaml.safe_load((runs / "demo" / planner / ".hydra-run" / ".hydra" / "config.yaml").read_text())
+        assert {saved["grasp"][r]["_target_"] for r in ("execution", "planning")} == {
+            "more.learning.gpn.evaluator.GPNGrasp"}
+
+
+# Every command README.md documents (its code blocks, and the commands its prose quotes): run in the
+# tiny project after the pipeline (the README's command adapted to the tiny profile; None: the fixture's
+# own), or skipped for the reason given. {live}: a headless rerun server's URL.
+LIVE = "python -m pipelines.evaluate planner=more cases=hard limit=1 record=live out=runs/manual/live resume=false"
+README_RUN = {
+    "dvc exp run -S profile=tiny": None,
+    "python -m pipelines.evaluate planner=more planner.budget=10 cases=hard":
+        "python -m pipelines.evaluate planner=more planner.budget=10 cases=hard profile=tiny",
+    "python -m pipelines.evaluate profile=tiny planner=ppn cases=simple":
+        "python -m pipelines.evaluate profile=tiny planner=ppn cases=simple",
+    "python -m pipelines.demo planner=more record=live":
+        "python -m pipelines.demo planner=more record=live profile=tiny viewer={live}",
+    LIVE: f"{LIVE} profile=tiny viewer={{live}}",
+    "dvc repro": "dvc repro",
+    "python -m pipelines.params profile=full && dvc repro": "python -m pipelines.params profile=tiny && dvc repro",
+    # tiny's own trial count: the command's form (a value through Hydra's recomposition), nothing to rerun
+    "dvc exp run -S evaluate.trials=5": "dvc exp run -S profile=tiny -S evaluate.trials=1",
+    "dvc metrics show": "dvc metrics show",
+    "dvc status": "dvc status",
+    "dvc plots show": "dvc plots show",
+}
+VIEWER = "a viewer until closed (the live runs stream to a headless rerun server instead)"
+OTHER_PROFILE = "another profile's pipeline (minutes to hours): the fixture runs the same on tiny"
+README_SKIP = {
+    "make demo": "the set-up, then the default profile's `dvc repro`: the fixture runs the pipeline on tiny",
+    "make view": VIEWER,
+    'make view RRD="runs/demo/mcts/episode-000.rrd runs/demo/more/episode-000.rrd"': VIEWER,
+    "make view RRD=": VIEWER,
+    "python -m more.viz.view a.rrd b.rrd": VIEWER,
+    "make view-web": VIEWER,
+    "make view-web RRD=": VIEWER,
+    "ssh -N -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 user@box": "another machine",
+    "make setup TORCH_INDEX=https://download.pytorch.org/whl/cu128": "installs a CUDA torch",
+    "make setup": "the set-up this test runs in",
+    "make constraints": "rewrites constraints.txt from the environment",
+    "dvc exp run -S profile=paper -S device=cuda": "the paper's scale on a GPU",
+    "dvc exp run -S profile=paper -S executor=ray -S ray_address=auto -S collect_push.workers=64": "a Ray cluster",
+    "dvc exp run -S": "a fragment in the prose (the commands above)",
+    "make claim": OTHER_PROFILE,
+    "make full": OTHER_PROFILE,
+    "make test": "this suite",
+    "make test-all": "this suite",
+    "make lint": "ruff (CI runs it)",
+    "make bench": "timings of this machine, no pipeline output (minutes)",
+    "make screenshot": "headless Chromium and the default profile's demo",
+    "make readme": "rewrites README.md's tables from reports/out (tests/test_readme.py checks them)",
+}
+
+
+def readme_commands() -> list[str]:
+    """README.md's commands: every line of its code blocks (comments off), and the prose's quoted
+    `python -m ...`, `dvc ...` and `make ...`."""
+    text = (ROOT / "README.md").read_text()
+    block = re.compile(r"^```[^\n]*\n(.*?)^```", re.S | re.M)
+    found = [re.split(r"\s+#", line)[0].strip() for b in block.findall(text) for line in b.splitlines()]
+    found += [c for c in re.findall(r"`([^`\n]+)`", block.sub("", text)) if c.startswith(("python ", "dvc ", "make "))]
+    return list(dict.fromkeys(c for c in found if c))
+
+
+def test_every_readme_command_is_run_by_the_tiny_test_or_skipped_for_a_reason():
+    commands = set(readme_commands())
+    assert not set(README_RUN) & set(README_SKIP)
+    assert commands == set(README_RUN) | set(README_SKIP), (
+        f"new in README.md: {sorted(commands - set(README_RUN) - set(README_SKIP))}; "
+        f"gone from it: {sorted((set(README_RUN) | set(README_SKIP)) - commands)}")
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_every_readme_command_runs_on_the_tiny_profile_and_leaves_dvc_status_clean(tiny, tmp_path):
+    """After the tiny pipeline: each README command (hand runs into runs/manual/, the live ones streaming
+    to a headless rerun server) succeeds, and `dvc status` stays clean: no hand run writes into a stage's
+    outputs or dependencies, and none meets a stage's resume log. A hand run of a stage's row, with the
+    profile named, plays that stage's settings and episodes."""
+    port, received = _free_port(), tmp_path / "live.rrd"
+    server = start_viewer([str(rerun_executable()), "--port", str(port), "--bind", "127.0.0.1",
+                           "--save", str(received)])
+    try:
+        for _ in range(100):  # until the server listens
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", port)) == 0:
+                    break
+            time.sleep(0.1)
+        for readme, cmd in README_RUN.items():
+            if cmd is not None:
+                r = tiny.run(cmd.format(live=live_url(port)), timeout=900)
+                assert r.returncode == 0, f"`{readme}` as `{cmd}`:\n{(r.stdout + r.stderr)[-3000:]}"
+        for _ in range(100):  # what the server got is on disk while it runs
+            if received.is_file() and received.stat().st_size > 0:
+                break
+            time.sleep(0.1)
+    finally:
+        stop_viewer(server)
+    assert received.is_file() and received.stat().st_size > 0, "the live runs streamed nothing"
+    status = tiny.dvc("status")
+    assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
+    runs = tiny.project / "runs"
+    manual = runs / "manual"
+    assert (manual / "evaluate" / "hard" / "more-10" / "episodes.csv").is_file()
+    assert (manual / "demo" / "more" / "episode-000.rrd").is_file() and list((manual / "live").glob("*.rrd"))
+    # the README's tiny PPN command is the tiny pipeline's evaluate_ppn@simple: the same stamp, the same play
+    hand, stage = manual / "evaluate" / "simple" / "ppn-0", runs / "evaluate" / "simple" / "ppn-0"
+    assert read_header(hand / "episodes.jsonl")["stamp"] == read_header(stage / "episodes.jsonl")["stamp"]
+    pd.testing.assert_frame_equal(pd.read_csv(hand / "episodes.csv").drop(columns=TIME),
+                                  pd.read_csv(stage / "episodes.csv").drop(columns=TIME))
+
+
 def undeclared(project: Path) -> list[str]:
     """Files under ``runs/`` that no stage of the project declares as an output, a metric or a plot
-    (Hydra's run folders and the generated-suite cache, ``runs/cases``, aside)."""
+    (Hydra's run folders, the generated-suite cache ``runs/cases`` and hand runs' ``runs/manual`` aside)."""
     from dvc.repo import Repo  # noqa: PLC0415
 
     with Repo(str(project)) as repo:
         declared = [project / str(o.def_path) for s in repo.index.stages for o in s.outs]
     return sorted(str(f.relative_to(project)) for f in (project / "runs").rglob("*")
-                  if f.is_file() and ".hydra-run" not in f.parts and f.parts[len(project.parts) + 1] != "cases"
+                  if f.is_file() and ".hydra-run" not in f.parts
+                  and f.parts[len(project.parts) + 1] not in ("cases", "manual")
                   and not any(f == d or d in f.parents for d in declared))

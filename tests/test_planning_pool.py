@@ -161,7 +161,7 @@ def test_evaluate_cli_with_planning_workers(tmp_path):
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "pipelines.evaluate", "planner=mcts", "planner.budget=4", "planner.workers=2",
            "planner.search.max_depth=2", "cases=dir", f"cases.path={folder}", "trials=1", "episode.max_actions=2",
-           "record=none", f"out={out}"]
+           "record=none", f"out={out}", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
     env = {**os.environ, "CI": "1", "DVC_NO_ANALYTICS": "1"}
     r = subprocess.run(cmd, capture_output=True, text=True, cwd=os.path.dirname(CONF), env=env, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]

@@ -209,7 +209,8 @@ def test_ppn_and_more_planners_run_an_episode_through_the_evaluate_cli(planner, 
     out = tmp_path / "eval"
     budget = 0 if planner == "ppn" else 3
     args = [f"planner={planner}", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
-            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "episode.max_actions=4"]
+            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "episode.max_actions=4",
+            "record=first", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
     if planner == "more":
         args.append(f"planner.budget={budget}")
     r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=rerun_cli_env(),

@@ -309,3 +309,15 @@ def test_lifelong_table_is_recomputed_from_rounds_csv(hard, tmp_path):
                                            f"lifelong={rounds}"])
     report = build(cfg).read_text()
     assert (out / "lifelong.md").read_text() == text and text in report and "*Placeholder:*" not in report
+
+
+def test_paper_check_lists_every_unsolved_case_and_its_ending(tmp_path):
+    from reports.paper_check import main
+
+    runs = tmp_path / "runs"
+    _write(runs, "more", 10, [("A", 1, 3, 1, 1.0, "p 1 2 3 4;g 1 2 3"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    _write(runs, "ppn", 0, [("A", 0, 15, 0, 1.0, "p 1 2 3 4"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    main(str(runs), str(tmp_path / "out"))
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    assert "- PPN: unsolved A (action_cap)" in text and "- MORE-10: unsolved none" in text
+    assert "| MORE-10 |" in text and "50.0%" in text

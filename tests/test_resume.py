@@ -59,7 +59,9 @@ def run(folder: Path, out: Path, *overrides: str, resume: bool = True) -> pd.Dat
     """One evaluation through the composed config, as ``pipelines.evaluate`` runs it."""
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("evaluate", overrides=["planner.budget=2", "cases=dir", f"cases.path={folder}", "trials=1",
-                                             "episode.max_actions=3", "record=none", f"out={out}", *overrides])
+                                             "episode.max_actions=3", "record=none", f"out={out}",
+                                             "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic",
+                                             *overrides])
     suite = case_suite(cfg.cases)
     grasp, planning = grasp_evaluators(cfg.grasp)
     return evaluate(suite, instantiate(cfg.planner), instantiate(cfg.sim), grasp, 1, 0, out, "none",
@@ -138,7 +140,7 @@ def test_a_log_without_a_stamp_is_refused(tmp_path):
 
 def test_resume_after_sigkill_gives_the_rows_of_an_uninterrupted_run(folder, tmp_path):
     args = ["planner=mcts", "planner.budget=3", "cases=dir", f"cases.path={folder}", "trials=3", "seed=0",
-            "record=none"]
+            "record=none", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
     env = {**os.environ, "CI": "1", "PYTHONUNBUFFERED": "1"}
     whole = tmp_path / "whole"
     r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args, f"out={whole}"], cwd=ROOT, env=env,

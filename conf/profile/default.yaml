@@ -1,6 +1,18 @@
 # @package _global_
 # The embedded profile: the whole pipeline on a 2-core CPU without a GPU, sized for <= 30 minutes
 # (`make demo`; 29.8-41.1 min measured by the VM's hour, README), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
+# The one place of the pipeline's settings: params.yaml is this profile composed (conf/pipeline.yaml),
+# dvc.yaml's commands pass its values on, and every entry point's config includes it too (`- profile:
+# default`) and takes its defaults from it, so `python -m pipelines.evaluate planner=more planner.budget=10
+# cases=hard` plays the report's MORE-10 row (`profile=tiny` on any entry point: the tiny profile's).
+defaults:
+  - /evaluators/execution: gpn_checked   # grasp.execution: execute a grasp when the trained GPN (post-checked)
+                                         # scores it above 0.8 (conf/grasp/<name>.yaml; names in conf/evaluators/)
+  - /evaluators/planning: gpn_checked    # grasp.planning: a search's terminal states, score above 1.0 (the choice
+                                         # is measured: the report's grasp-evaluator table; docs/HISTORY.md §6)
+  - /ppn_model: ppn_state                # train_ppn.model: the push network (conf/model/<name>.yaml)
+  - /episode: default                    # episode: every played episode's rules (action cap, grasp threshold)
+  - _self_
 profile_name: default
 collect_grasp:
   scenes: 120           # random scenes of 10 blocks, 40 grasps each, on 2 workers
@@ -16,21 +28,18 @@ collect_push:
   budget: 300           # N_max per decision while collecting (docs/REFERENCE.md §8)
   workers: 2
 train_ppn:
-  model: ppn_state
   stage1_epochs: 6      # paper: 50
   stage1_validate_epochs: 0   # stage 1's held-out metrics after its last epoch only (paper: every 3rd
                               # too, for the curve); ~11 s each here, the weights are the same
   stage2_epochs: 1      # paper: 20
-grasp:                  # the grasp evaluators of every evaluation stage (conf/grasp/<name>.yaml)
-  execution: gpn_checked   # execute a grasp when the trained GPN (post-checked) scores it above 0.8
-  planning: gpn_checked    # a search's terminal states: score above 1.0 (the choice is measured: the report's
-                           # grasp-evaluator table; docs/HISTORY.md §6)
 evaluate:
   suites: [hard, simple]   # conf/cases/<suite>.yaml
   budgets: [10, 50]        # MCTS-N and MORE-N (full, paper: 10, 20, 50); the PPN searches nothing
   trials: 1             # paper: 5 (profile=full)
   limit: 0              # first N cases of each suite (0: all)
   workers: 1            # trials in parallel: keep 1 for reported times (more give the same rows, faster)
+  record: none          # rerun recordings: none, so that no recorder shares the reported times (by hand:
+                        # record=first | all | live)
 ablate:
   suite: hard
   fractions: [0.25]     # PPNs trained on these shares of the training arrangements (1.0: the main one)
@@ -45,6 +54,7 @@ real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PP
   suite: hard
   cases: 6              # the paper's robot evaluation: six cases
   trials: 1             # paper: 3 per case
+  record: none
 demo:
   budget: 10
 lifelong:               # the interleaving loop after round 0 (collect_push + train_ppn): pipelines/lifelong.py

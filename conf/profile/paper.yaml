@@ -3,6 +3,7 @@
 # switches x 5 trials of 300-iteration MCTS, 50 + 20 epochs, 5 trials on every test case.
 defaults:
   - default
+  - override /ppn_model: ppn_paper   # train_ppn.model: the paper's push network
   - _self_
 profile_name: paper
 collect_grasp:
@@ -17,7 +18,6 @@ collect_push:
   trials: 5
   workers: 8
 train_ppn:
-  model: ppn_paper
   stage1_epochs: 50
   stage1_validate_epochs: 3
   stage2_epochs: 20

@@ -1,13 +1,16 @@
 # @package _global_
-# Every stage on a few seconds of data: the whole pipeline end to end in CI (a few minutes).
+# Every stage on a few seconds of data: the whole pipeline end to end in CI (a few minutes), with the
+# default profile's grasp evaluators (gpn_checked executing and planning) in every evaluation, as the
+# report's rows have them.
 defaults:
   - default
   - _self_
 profile_name: tiny
 collect_grasp:
-  scenes: 3
+  scenes: 6             # with 10 epochs a GPN that scores grasps above 0.8 (held out: 9 of 12 targets,
+                        # 78 % of those lifted; 3 scenes x 1 epoch scored none), for ~15 s more
 train_gpn:
-  epochs: 1
+  epochs: 10
 gpn_eval:
   scenes: 3
 collect_push:
@@ -17,9 +20,8 @@ collect_push:
 train_ppn:
   stage1_epochs: 1
   stage2_epochs: 1
-grasp:                  # a 3-scene GPN scores nothing above 0.8: the analytic evaluator grasps
-  execution: analytic
-  planning: analytic
+episode:
+  max_actions: 5        # an episode the GPN never lets grasp ends after 5 actions, not 15
 evaluate:
   budgets: [3, 6]
   limit: 1             # one case per suite: every stage runs, on the least work
@@ -28,8 +30,6 @@ ablate:
   budgets: [3]
   depths: [3]
   depth_budgets: [3]
-  grasps:
-    - {execution: gpn_checked, planning: analytic}
   grasp_budget: 3
 real_eval:
   cases: 1

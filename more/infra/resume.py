@@ -82,9 +82,12 @@ def open_log(path: str | os.PathLike[str], stamp: Any, resume: bool = True) -> R
             what = ("was written without a stamp (by an older version)" if head is None else
                     "was written by a run of other settings:\n  " + "\n  ".join(
                         differences(head["settings"], json.loads(json.dumps(stamp, default=str)))[:20]))
-            raise ResumeError(f"{path.parent}: {path.name} {what}\nNot a single row of it is reused. Rerun with "
-                              f"resume=false to start afresh (the old log is kept as {path.stem}.{old}.jsonl), "
-                              f"or write to another out=")
+            raise ResumeError(f"{path.parent}: {path.name} {what}\nNot a single row of it is reused. Write to a "
+                              f"fresh folder instead (out=runs/manual/<a new name>: where hand runs go), or rerun "
+                              f"with resume=false to start afresh in this one (the old log is kept as "
+                              f"{path.stem}.{old}.jsonl), but only if it is no DVC stage's output: those "
+                              f"(runs/evaluate/, runs/real_eval/, runs/ablate/, runs/lifelong/) are `dvc repro`'s "
+                              f"to rewrite, and a run of other settings there leaves `dvc status` changed")
         os.replace(path, path.with_name(f"{path.stem}.{old}{path.suffix}"))
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("w") as f:
