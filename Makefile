@@ -55,6 +55,8 @@ demo: $(CORE)
 # here is left as it is.
 #   make full:  5 trials per case everywhere (hours on a 2-core CPU)
 #   make claim: the ten main evaluations at 5 trials (17-23 min here): the paper's claim (issue 17)
+#   PROFILE_ARGS: more overrides of the profile, e.g. make claim PROFILE_ARGS=evaluate.workers=2 (two
+#   trials at a time: about half the wall time; each trial's time then shares the 2 cores)
 define profile_run
 	@test "$$($(VENV)/bin/dvc status --json)" = "{}" \
 		|| { echo "this workspace is not what dvc.lock says: run make demo (and commit) first"; exit 1; }
@@ -63,7 +65,7 @@ define profile_run
 	mkdir -p runs/$(1)-profile/runs
 	for d in runs/*; do case $$d in runs/*-profile) ;; *) cp -a $$d runs/$(1)-profile/runs/;; esac; done
 	cd runs/$(1)-profile && $(abspath $(VENV))/bin/dvc cache dir --local $(abspath .dvc/cache) \
-		&& $(abspath $(PY)) -m pipelines.params profile=$(1) && $(abspath $(VENV))/bin/dvc repro
+		&& $(abspath $(PY)) -m pipelines.params profile=$(1) $(PROFILE_ARGS) && $(abspath $(VENV))/bin/dvc repro
 	rm -rf reports/$(1) && cp -r runs/$(1)-profile/reports/out reports/$(1)
 	cp runs/$(1)-profile/dvc.lock reports/$(1)/pipeline.lock  # what it ran: tests/test_readme.py checks it is current
 endef

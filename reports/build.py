@@ -1,4 +1,5 @@
-"""Rebuild every table and figure from stage outputs: ``python -m reports.build [out=reports/out]``.
+"""Rebuild every table and figure from stage outputs: ``python -m reports.build
+[out=runs/manual/report]`` (the report stage passes ``out=reports/out``).
 
 Writes into ``out``: ``REPORT.md`` (tables with the paper's rows next to ours, the issue's targets,
 provenance, links to every figure), ``table1.md``, ``table2.md``, ``table3.md`` (once the robot

@@ -540,6 +540,8 @@ README_SKIP = {
     "make bench": "timings of this machine, no pipeline output (minutes)",
     "make screenshot": "headless Chromium and the default profile's demo",
     "make readme": "rewrites README.md's tables from reports/out (tests/test_readme.py checks them)",
+    "make paper-check": "the paper's 63 cases (../shared) on the default profile's networks, minutes; "
+                        "tests/test_report.py checks its report",
 }
 
 
