@@ -55,6 +55,7 @@ def overrides(r0: dict) -> list[str]:
     return [f"root={root / 'lifelong'}", "round=1", f"prev={r0['ppn']}", f"data=[{r0['data']}]",
             "collect.base=3", "collect.arrangements=1", "collect.switches=[0,1]", "collect.planner.budget=2",
             "collect.workers=1", "train.epochs=1", "train.batch_size=8", "evaluate.planner.budget=2",
+            "train.channels_last=false",  # oneDNN aborts in some narrow channels_last backward passes (PPNTrainConfig)
             "evaluate.limit=1", f"evaluate.cases.folder={root / 'cases'}", f"round0.data={r0['data']}",
             f"round0.train=[{r0['ppn']}]", f"round0.eval={root / 'no-eval'}",
             "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]

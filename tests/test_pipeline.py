@@ -13,7 +13,6 @@ import os
 import re
 import shlex
 import shutil
-import socket
 import subprocess
 import sys
 import tempfile
@@ -26,11 +25,12 @@ import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+from rerun_server import headless_server
 
 from more.infra.resume import read_header
 from more.infra.stamp import file_digest
 from more.viz import rerun_executable
-from more.viz.view import live_url, start_viewer, stop_viewer
+from more.viz.view import live_url
 from pipelines.params import compose_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -563,26 +563,13 @@ def test_every_readme_command_is_run_by_the_tiny_test_or_skipped_for_a_reason():
         f"gone from it: {sorted((set(README_RUN) | set(README_SKIP)) - commands)}")
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def test_every_readme_command_runs_on_the_tiny_profile_and_leaves_dvc_status_clean(tiny, tmp_path):
     """After the tiny pipeline: each README command (hand runs into runs/manual/, the live ones streaming
     to a headless rerun server) succeeds, and `dvc status` stays clean: no hand run writes into a stage's
     outputs or dependencies, and none meets a stage's resume log. A hand run of a stage's row, with the
     profile named, plays that stage's settings and episodes."""
-    port, received = _free_port(), tmp_path / "live.rrd"
-    server = start_viewer([str(rerun_executable()), "--port", str(port), "--bind", "127.0.0.1",
-                           "--save", str(received)])
-    try:
-        for _ in range(100):  # until the server listens
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.1", port)) == 0:
-                    break
-            time.sleep(0.1)
+    received = tmp_path / "live.rrd"
+    with headless_server(rerun_executable(), received) as port:
         for readme, cmd in README_RUN.items():
             if cmd is not None:
                 r = tiny.run(cmd.format(live=live_url(port)), timeout=900)
@@ -591,8 +578,6 @@ def test_every_readme_command_runs_on_the_tiny_profile_and_leaves_dvc_status_cle
             if received.is_file() and received.stat().st_size > 0:
                 break
             time.sleep(0.1)
-    finally:
-        stop_viewer(server)
     assert received.is_file() and received.stat().st_size > 0, "the live runs streamed nothing"
     status = tiny.dvc("status")
     assert status.returncode == 0 and "up to date" in status.stdout, status.stdout

@@ -5,19 +5,19 @@ streams to a running viewer (a real ``rerun`` server saving what it receives).""
 
 from __future__ import annotations
 
-import socket
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from rerun_server import headless_server, listening
 
 from more.robot.base import Frame, Intrinsics
 from more.viz import Recorder
 from more.viz.recorder import PUSH_ARROW_Z
 from more.viz.scene3d import pad_boxes, prism_mesh
-from more.viz.view import live_url, start_viewer, stop_viewer
+from more.viz.view import live_url
 from more.world.blocks import SHAPES
 from more.world.suites import training_suite
 from more.world.world import World
@@ -134,12 +134,6 @@ def test_height_images_carry_a_readable_colormap(tmp_path):
     assert height["DepthImage:colormap"] and height["DepthImage:depth_range"][0][0] == pytest.approx([0.0, 0.06])
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 def _rows_so_far(path: Path) -> dict:
     """The scalar and text rows `path` holds now; empty while the server has not flushed them.
 
@@ -159,14 +153,8 @@ def _rows_so_far(path: Path) -> dict:
 def test_live_recording_streams_to_a_running_viewer(tmp_path):
     if not RERUN.exists():
         pytest.skip(f"no rerun executable at {RERUN}")
-    port, received, written = _free_port(), tmp_path / "received.rrd", tmp_path / "file.rrd"
-    server = start_viewer([str(RERUN), "--port", str(port), "--bind", "127.0.0.1", "--save", str(received)])
-    try:
-        for _ in range(100):  # until the server listens
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.1", port)) == 0:
-                    break
-            time.sleep(0.1)
+    received, written = tmp_path / "received.rrd", tmp_path / "file.rrd"
+    with headless_server(RERUN, received) as port:  # stops the rerun script and the viewer binary it started
         with Recorder(written, live=live_url(port)) as rec:
             rec.log_scalars(0, q=0.25)
             rec.log_text("episode/text/note", "live", 0)
@@ -176,12 +164,9 @@ def test_live_recording_streams_to_a_running_viewer(tmp_path):
             if got:
                 break
             time.sleep(0.1)
-    finally:
-        stop_viewer(server)  # the rerun script and the viewer binary it started
     for _ in range(100):  # the viewer binary goes too (SIGTERM to its group), not only the script that started it
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) != 0:
-                break
+        if not listening(port):
+            break
         time.sleep(0.1)
     else:
         pytest.fail(f"a viewer still listens on port {port} after stop_viewer")
