@@ -8,7 +8,7 @@ import numpy as np
 from more.planning.memory import SAME_SCENE_M, EpisodeMemory, same_scene
 from more.planning.model import PlanningModel
 from more.planning.planners import PPNPlanner
-from more.search import SearchConfig, search
+from more.search import SearchConfig, rules, search
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
@@ -20,7 +20,7 @@ BOXED = Case((CaseObject("cube", BLUE, (0.5, 0.0, 0.0235), (0, 0, 0)),
               CaseObject("cube", GREY, (0.5, 0.0475, 0.0235), (0, 0, 0)),
               CaseObject("cube", GREY, (0.5, -0.0475, 0.0235), (0, 0, 0)),
               CaseObject("cube", GREY, (0.5475, 0.0, 0.0235), (0, 0, 0))))
-MORE = SearchConfig(budget=12, rules="more", c=0.0, top_m=3, max_depth=2, early_stop=False)
+MORE = SearchConfig(budget=12, rules=rules.MORE, max_depth=2, early_stop=False)
 
 
 class Favour:

@@ -12,13 +12,13 @@ from hydra.utils import instantiate
 from test_search import GRASPABLE, ConstantPrior, TreeModel
 
 from more.planning.model import PlanningModel
-from more.search import SearchConfig, search
+from more.search import SearchConfig, rules, search
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
 
 ROOT = Path(__file__).resolve().parents[1]
-MORE = dict(c=0.0, top_m=3, rules="more", max_depth=2, early_stop=True, early_after=-1)
+MORE = dict(rules=rules.MORE, max_depth=2, early_stop=True, early_after=-1)
 
 
 def model() -> TreeModel:
@@ -68,7 +68,8 @@ def test_config_composes_to_the_reference_settings():
     with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("evaluate", overrides=["planner=more", "planner.budget=20"])
     s = instantiate(cfg.planner.search)
-    assert (s.c, s.top_m, s.rules, s.max_depth, s.early_after) == (0.0, 3, "more", 2, -1)
+    assert (s.rules.name, s.rules.score.keywords, s.max_depth, s.early_after) == ("more", {"top_m": 3}, 2, -1)
+    assert repr(s.rules) == repr(rules.MORE), "the config's rule set is the reference's MORE"
     assert cfg.out == "runs/manual/evaluate/hard/more-20" and cfg.planner.prior.model_dir == "runs/train_ppn/stage2"
 
 

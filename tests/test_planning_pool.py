@@ -14,7 +14,7 @@ from more.infra.dispatch import WorkerDied
 from more.planning.model import PlanningModel
 from more.planning.planners import TreePlanner
 from more.planning.pool import SimulationPool, WorkerSpec
-from more.search import SearchConfig
+from more.search import SearchConfig, rules
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import generate_suite
 from more.world.world import World
@@ -196,7 +196,7 @@ def test_the_prior_in_a_worker_gives_the_values_of_the_searching_process(worlds)
         np.testing.assert_allclose(s.priors, here, rtol=0, atol=1e-5)
 
     counting = CountingPrior(prior)
-    more = SearchConfig(budget=12, rules="more", max_depth=2, c=0.0, top_m=3, early_stop=False)
+    more = SearchConfig(budget=12, rules=rules.MORE, max_depth=2, early_stop=False)
     planner = TreePlanner(name="more", budget=12, search=more, prior=counting, workers=2)
     try:
         res, _ = decide(planner, worlds)

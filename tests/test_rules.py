@@ -1,4 +1,4 @@
-"""The search's rule sets (``more.search.rules``): MCTS and MORE as values selected by name, each
+"""The search's rule sets (``more.search.rules``): MCTS and MORE as values with their parameters bound, each
 rule the formula of the paper and the reference code, and both reproducing, bit for bit, the trees
 the search grew before its rules were split out of the driver (digests recorded at commit 26343f5)."""
 
@@ -6,18 +6,23 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
 from test_more import PRIOR
 from test_more import model as guided_model
+from test_search import ConstantPrior, TreeModel
 from test_search_parallel import batched, random_tree
 
 from more.planning.planners import TreePlanner
 from more.search import MCTS, MORE, SearchConfig, search
-from more.search.rules import ChildView, by_prior, named, prior_plus_best_return, q_guide, ucb
+from more.search.rules import Rules, by_prior, mcts, more, prior_plus_best_return
 from more.search.types import Node, Step
+
+ROOT = Path(__file__).resolve().parents[1]
 
 GOLDEN = {
     "random-mcts-w1-b30": "9a3f44285978b3ab",
@@ -50,30 +55,55 @@ def test_rule_sets_reproduce_the_trees_of_the_search_before_the_split(key):
     name, kind, width, budget = key.split("-")
     make = random_tree if name == "random" else guided_model
     width, budget = int(width[1:]), int(budget[1:])
-    extra = dict(c=0.0, top_m=3, max_depth=2) if kind == "more" else {}
-    cfg = SearchConfig(budget=budget, rules=kind, early_stop=budget == 50, **extra)
+    extra = dict(rules=MORE, max_depth=2) if kind == "more" else {}
+    cfg = SearchConfig(budget=budget, early_stop=budget == 50, **extra)
     m = make() if width == 1 else batched(make(), width)
     res = search(m, m.start(), cfg, np.random.default_rng(3), PRIOR if kind == "more" else None)
     assert digest(res) == GOLDEN[key]
 
 
-def test_rule_sets_are_selected_by_name():
-    assert SearchConfig().rules == "mcts" and named("mcts") is MCTS and named("more") is MORE
-    assert not MCTS.uses_prior and MORE.uses_prior
-    m = random_tree()
-    with pytest.raises(ValueError, match="unknown search rules 'greedy'; known: mcts, more"):
-        search(m, m.start(), SearchConfig(rules="greedy"), np.random.default_rng(0))
-    with pytest.raises(ValueError, match="unknown search rules 'greedy'"):
-        TreePlanner(search=SearchConfig(rules="greedy"))
+def test_rule_sets_are_values_with_their_parameters():
+    assert SearchConfig().rules is MCTS and not MCTS.uses_prior and MORE.uses_prior
+    assert repr(mcts(c=0.5, top_m=4)) != repr(MCTS) and repr(mcts()) == repr(MCTS), "parameters travel with it"
+    assert "ucb(c=2.0, top_m=10)" in repr(MCTS) and "0x" not in repr(MORE), "a stable repr, no addresses"
+    with pytest.raises(TypeError, match="must be a Rules value"):
+        SearchConfig(rules="more")
+    with pytest.raises(ValueError, match="top_m must be >= 1"):
+        more(top_m=0)
 
 
-def test_selection_scores_follow_the_formulas():
-    cfg = SearchConfig(c=2.0, top_m=2)
-    child = ChildView(returns=[0.6, 0.2, 0.1], visits=3, prior=0.5, parent_visits=4)
-    assert ucb(child, cfg) == pytest.approx((0.6 + 0.2) / 2 + 2.0 * math.sqrt(math.log(4) / 3))
-    more = SearchConfig(rules="more", c=0.0, top_m=3)
-    assert q_guide(child, more) == pytest.approx((0.5 + 0.6 + 0.2 + 0.1) / 4)
-    assert q_guide(ChildView([], 0, 0.7, 0), more) == pytest.approx(0.7), "an unvisited child scores its prior"
+def test_a_third_rule_set_needs_no_driver_change():
+    """A planted rule set, made here from plain functions: the driver applies it as it is. It
+    descends into the child of the lowest prior and executes the root action of the lowest prior,
+    so its choice is known: 'a' (prior 0.1) where MORE, on the same prior, executes 'c' (0.9)."""
+    prior = ConstantPrior({"a": 0.1, "b": 0.5, "c": 0.9, "x": 0.2, "y": 0.2, "z": 0.2})
+    seen = []
+
+    def lowest_prior(root, prior_of):
+        seen.append(sorted(root.children))
+        return {a: -prior_of(a) for a in root.children}
+
+    contrary = Rules("contrary", uses_prior=True, score=lambda child: -child.prior, expands_first=lambda p, best: True,
+                     order=lambda actions, prior_of: list(actions), rollout=lambda actions, prior_of, rng: actions[0],
+                     final=lowest_prior)
+    m = TreeModel(edges={"s": [("a", "sa"), ("b", "sb"), ("c", "sc")], "sa": [("x", "sax")], "sb": [("y", "sby")],
+                         "sc": [("z", "scz")]}, rewards={"sa": 0.1, "sb": 0.1, "sc": 0.1})
+    res = search(m, m.start(), SearchConfig(budget=6, rules=contrary, max_depth=2, early_stop=False),
+                 np.random.default_rng(0), prior)
+    assert res.action == "a" and seen == [["a", "b", "c"]], "the planted final choice decided"
+    visits = {a: c.visits for a, c in res.root.children.items()}
+    assert visits["a"] > visits["b"] == visits["c"] == 1, f"its score descended into the lowest prior: {visits}"
+    guided = search(m, m.start(), SearchConfig(budget=6, rules=MORE, max_depth=2, early_stop=False),
+                    np.random.default_rng(0), prior)
+    assert guided.action != res.action
+
+
+def test_config_names_the_rule_set_by_its_factory():
+    with initialize_config_dir(str(ROOT / "conf"), version_base="1.3"):
+        planners = {name: compose("evaluate", overrides=[f"planner={name}"]).planner for name in ("mcts", "more")}
+    searched = {name: instantiate(p.search) for name, p in planners.items()}
+    assert repr(searched["mcts"].rules) == repr(MCTS) and repr(searched["more"].rules) == repr(MORE)
+    assert TreePlanner(search=searched["more"]).search.rules.uses_prior
 
 
 def test_expansion_order_and_final_choice_of_more():

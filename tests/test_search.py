@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from more.search import SearchConfig, Step, search
+from more.search import SearchConfig, Step, rules, search
 
 GRASPABLE = 1.2  # reward of a graspable state: 0.2 * 1 + 1
 
@@ -152,7 +152,7 @@ class ConstantPrior:
 
 def test_prior_orders_expansion_and_wins_the_final_choice_alone():
     m = TreeModel(edges={"s": [("a", "sa"), ("b", "sb"), ("c", "sc")]}, rewards={"sa": 0.1, "sb": 0.1, "sc": 0.1})
-    cfg = SearchConfig(budget=1, c=0.0, top_m=3, rules="more", max_depth=2)
+    cfg = SearchConfig(budget=1, rules=rules.MORE, max_depth=2)
     res = search(m, m.start(), cfg, np.random.default_rng(0), ConstantPrior({"a": 0.9, "b": 0.2, "c": 0.5}))
     assert m.calls[0] == ("s", "a"), "expansion follows the prior's ranking"
     assert res.action == "a" and res.value == pytest.approx(0.9 + 0.1)
@@ -165,7 +165,7 @@ def test_a_graspable_state_is_never_sampled_nor_scored(guided):
     m = TreeModel(edges={"s": [("a", "sa"), ("b", "sb")], "sa": [("x", "sax")], "sb": [("y", "sby")]},
                   rewards={"sa": GRASPABLE, "sb": 0.1})
     prior = ConstantPrior({"a": 0.9, "b": 0.8})  # a's Q_guide falls below 0.8 after 5 visits: b is next
-    cfg = dict(c=0.0, top_m=3, rules="more", max_depth=3) if guided else dict(max_depth=3)
+    cfg = dict(rules=rules.MORE, max_depth=3) if guided else dict(max_depth=3)
     res = search(m, m.start(), SearchConfig(budget=8, early_stop=False, **cfg), np.random.default_rng(0), prior)
     assert ("s", "a") in m.calls and res.root.children["a"].step.graspable
     assert "sa" not in m.sampled and "sb" in m.sampled

@@ -8,10 +8,10 @@ budget: 10            # N_max iterations per decision (the paper's MORE-10/20/50
 workers: 1            # planning processes: > 1 searches in parallel (one PyBullet world each, started once per run)
 search:
   _target_: more.search.SearchConfig
-  rules: more          # the rule set (more/search/rules.py)
+  rules:               # the rule set with its own parameters (more/search/rules.py)
+    _target_: more.search.rules.more
+    top_m: 3           # Q_guide over the best 3 returns; no exploration term (the paper's C = 0)
   max_depth: 2        # pushes per branch: the reference code's 2 produced the paper's numbers (paper text: 3)
-  c: 0.0
-  top_m: 3
   discount: 0.5
   prior_max: 1.2      # eta: priors clipped to [0, 1.2]
   early_stop: true

@@ -20,7 +20,7 @@ import numpy as np
 
 from more.planning.model import PlanningModel
 from more.planning.planners import TreePlanner
-from more.search import SearchConfig
+from more.search import MORE, SearchConfig
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import generate_suite
 from more.world.cases import Case
@@ -116,7 +116,7 @@ def _more_prior():
 def _planner(rules: str, workers: int, prior) -> TreePlanner:
     if rules == "mcts":
         return TreePlanner(budget=50, workers=workers)
-    search = SearchConfig(rules="more", max_depth=2, c=0.0, top_m=3)  # conf/planner/more.yaml
+    search = SearchConfig(rules=MORE, max_depth=2)  # conf/planner/more.yaml
     return TreePlanner(name="more", budget=50, search=search, prior=prior, workers=workers)
 
 

@@ -1,6 +1,6 @@
 """Planners: choose the push to execute from the execution world's state.
 
-``TreePlanner`` runs ``more.search`` on the planning world (the rule set ``search.rules`` names:
+``TreePlanner`` runs ``more.search`` on the planning world (the rule set ``search.rules`` holds:
 MCTS, or MORE with a prior; in parallel over ``PooledModel`` with ``workers`` > 1);
 ``PPNPlanner`` searches nothing and executes the push its prior scores best (docs/REFERENCE.md §11).
 Configured by ``conf/planner/*.yaml``.
@@ -18,7 +18,6 @@ from more.planning.model import PlanningModel
 from more.planning.pool import SimulationPool, WorkerSpec
 from more.planning.pooled import PooledModel
 from more.search import SearchConfig, SearchResult, search
-from more.search.rules import named
 from more.search.types import Node, Prior, SearchStats, Step
 from more.world.observation import Observation
 from more.world.pushes import sample_pushes
@@ -57,7 +56,6 @@ class TreePlanner:
     workers: int = 1
 
     def __post_init__(self) -> None:
-        named(self.search.rules)  # an unknown rule set fails when the config is instantiated
         if self.search.budget != self.budget:
             self.search = replace(self.search, budget=int(self.budget))
         if int(self.workers) < 1:
@@ -73,7 +71,7 @@ class TreePlanner:
     def pool_for(self, model: PlanningModel) -> SimulationPool:
         """The planning workers for ``model``'s world, evaluator and sampler: started on first use (or
         when those change), then kept for every later decision."""
-        prior = self.prior if named(self.search.rules).uses_prior else None  # scored in the workers
+        prior = self.prior if self.search.rules.uses_prior else None  # scored in the workers
         spec = WorkerSpec(model.world.config, model.grasp, model.sampler, model.terminal_threshold, prior)
         if self._pool is None or self._pool.spec != spec:  # evaluators compare by identity: one per run
             self.close()

@@ -1,7 +1,7 @@
 """The tree search's driver: iterations, caches, backpropagation, early stop, serial and parallel.
 
-What differs between MCTS and MORE is a rule set (``more.search.rules``, named by
-``SearchConfig.rules``); this module only applies it. Per iteration: select down the tree and expand
+What differs between MCTS and MORE is a rule set (``more.search.rules``, the ``Rules`` value that
+``SearchConfig.rules`` holds); this module only applies it. Per iteration: select down the tree and expand
 one action, roll out from the new node, back the rollout's value up with discount gamma. A state's
 reward is r = 0.2 clip(q, 0, 1) + 1[q > 1]; a rollout's value is the max over its states of
 gamma^k r_k.
@@ -32,11 +32,11 @@ from typing import Any
 
 import numpy as np
 
-from more.search.rules import ChildView, PriorOf, Rules, named
+from more.search.config import SearchConfig
+from more.search.rules import ChildView, PriorOf, Rules
 from more.search.types import (
     Node,
     Prior,
-    SearchConfig,
     SearchResult,
     SearchStats,
     Step,
@@ -127,7 +127,7 @@ def search(model: TransitionModel, root: Step, config: SearchConfig, rng: np.ran
            prior: Prior | None = None) -> SearchResult:
     """Search from ``root`` and return the root action to execute (see the module docstring); a
     model with ``concurrency`` > 1 and ``submit``/``collect`` (``AsyncTransitionModel``) is searched in parallel."""
-    run = _Run(model, prior or UniformPrior(), config, named(config.rules), rng)
+    run = _Run(model, prior or UniformPrior(), config, config.rules, rng)
     tree = Node(step=root, depth=0, uid="r")
     tree.untried = _ordered(run, tree, run.state_actions("r", root))
     width = max(1, int(getattr(model, "concurrency", 1)))
@@ -314,7 +314,7 @@ def _score(run: _Run, child: Node, parent: Node) -> float:
     """The rules' selection score; iterations in flight count as visits that returned 0 (virtual loss)."""
     returns = child.returns + [0.0] * child.inflight if child.inflight else child.returns
     view = ChildView(returns, child.visits + child.inflight, child.prior, parent.visits + parent.inflight)
-    return run.rules.score(view, run.config)
+    return run.rules.score(view)
 
 
 class _BestChild:

@@ -1,6 +1,8 @@
 """The search's rules as values, composed the way mctx composes its policies: a ``Rules`` is five
-small functions, and ``MCTS`` and ``MORE`` are two named sets of them, side by side below. The
-driver (``more.search.driver``) applies the set that ``SearchConfig.rules`` names and knows neither.
+small functions with their parameters bound, and ``mcts(c, top_m)`` and ``more(top_m)`` make the two
+sets of them, side by side below. The driver (``more.search.driver``) applies the ``Rules`` value
+that ``SearchConfig.rules`` holds and knows neither: a new rule set is a new ``Rules`` value (a
+config names its factory with ``_target_``), with no change to the driver.
 
     rule              MCTS (docs/REFERENCE.md §8)                 MORE (docs/REFERENCE.md §9)
     uses_prior        no                                        the PPN scores each new state's actions
@@ -21,13 +23,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Hashable, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, fields
+from functools import partial
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from more.search.types import Node, SearchConfig
+from more.search.types import Node
 
 PriorOf = Callable[[Hashable], float]
 """The clipped prior of an action in the state at hand (0 when the rules use none)."""
@@ -56,10 +57,11 @@ class Rules:
     """One rule set of the tree search.
 
     Attributes:
-        name: the name ``SearchConfig.rules`` selects it by.
+        name: the rule set's name (``mcts``, ``more``), for messages and recordings.
         uses_prior: the prior scores every expanded state's actions (``Prior.score``); without it
             every prior is 0.
-        score: ``(child, config) -> float``, the selection score; the highest child is descended into.
+        score: ``(child) -> float``, the selection score, its parameters bound (``functools.partial``);
+            the highest child is descended into.
         expands_first: ``(prior of the next untried action, best child's score) -> bool``: expand that
             action rather than descend. The score is a thunk (computed only if the rule asks) that
             gives None when the node has no child yet.
@@ -71,20 +73,32 @@ class Rules:
 
     name: str
     uses_prior: bool
-    score: Callable[[ChildView, SearchConfig], float]
+    score: Callable[[ChildView], float]
     expands_first: Callable[[float, Callable[[], float | None]], bool]
     order: Callable[[Sequence[Hashable], PriorOf], list[Hashable]]
     rollout: Callable[[Sequence[Hashable], PriorOf, np.random.Generator], Hashable]
     final: Callable[[Node, PriorOf], dict[Hashable, float]]
 
+    def __repr__(self) -> str:
+        # stable across processes (a run's stamp may hold it): functions by name, bound parameters by value
+        parts = [f"{f.name}={_describe(getattr(self, f.name))}" for f in fields(self)]
+        return f"Rules({', '.join(parts)})"
+
+
+def _describe(value: object) -> str:
+    if isinstance(value, partial):
+        bound = ", ".join(f"{k}={v!r}" for k, v in value.keywords.items())
+        return f"{_describe(value.func)}({bound})"
+    return getattr(value, "__qualname__", None) or repr(value)
+
 
 # --- MCTS (docs/REFERENCE.md §8) -------------------------------------------------------------------
 
-def ucb(child: ChildView, config: SearchConfig) -> float:
-    """Mean of the best ``top_m`` returns (over at most ``top_m`` visits) + C sqrt(ln N_parent / N)."""
-    best = sorted(child.returns, reverse=True)[: config.top_m]
-    q = sum(best) / max(1, min(child.visits, config.top_m))
-    return q + config.c * math.sqrt(math.log(max(child.parent_visits, 1)) / max(child.visits, 1))
+def ucb(child: ChildView, c: float, top_m: int) -> float:
+    """Mean of the best ``top_m`` returns (over at most ``top_m`` visits) + c sqrt(ln N_parent / N)."""
+    best = sorted(child.returns, reverse=True)[:top_m]
+    q = sum(best) / max(1, min(child.visits, top_m))
+    return q + c * math.sqrt(math.log(max(child.parent_visits, 1)) / max(child.visits, 1))
 
 
 def always(next_prior: float, best_score: Callable[[], float | None]) -> bool:
@@ -109,9 +123,10 @@ def best_return(root: Node, prior: PriorOf) -> dict[Hashable, float]:
 
 # --- MORE (docs/REFERENCE.md §9) -------------------------------------------------------------------
 
-def q_guide(child: ChildView, config: SearchConfig) -> float:
-    """(prior + the best ``top_m`` returns, a placeholder 0 among them) / (1 + N)."""
-    best = sorted([0.0, *child.returns], reverse=True)[: config.top_m]
+def q_guide(child: ChildView, top_m: int) -> float:
+    """(prior + the best ``top_m`` returns, a placeholder 0 among them) / (1 + N): no exploration term
+    (the paper's C = 0)."""
+    best = sorted([0.0, *child.returns], reverse=True)[:top_m]
     return (child.prior + sum(best)) / (1 + child.visits)
 
 
@@ -139,17 +154,27 @@ def prior_plus_best_return(root: Node, prior: PriorOf) -> dict[Hashable, float]:
     return {a: c.prior + max(0.0, c.best_return) for a, c in root.children.items()}
 
 
-MCTS = Rules("mcts", uses_prior=False, score=ucb, expands_first=always, order=as_sampled,
-             rollout=uniform_rollout, final=best_return)
-MORE = Rules("more", uses_prior=True, score=q_guide, expands_first=prior_beats_best_child, order=by_prior,
-             rollout=greedy_rollout, final=prior_plus_best_return)
-
-RULES: dict[str, Rules] = {r.name: r for r in (MCTS, MORE)}
+def _positive(top_m: int) -> int:
+    if int(top_m) < 1:
+        raise ValueError(f"top_m must be >= 1, got {top_m}")
+    return int(top_m)
 
 
-def named(name: str) -> Rules:
-    """The rule set called ``name``; a ValueError listing the known ones otherwise."""
-    try:
-        return RULES[name]
-    except KeyError:
-        raise ValueError(f"unknown search rules {name!r}; known: {', '.join(RULES)}") from None
+def mcts(c: float = 2.0, top_m: int = 10) -> Rules:
+    """MCTS as the reference plays it: UCB with exploration ``c`` over the best ``top_m`` returns."""
+    return Rules("mcts", uses_prior=False, score=partial(ucb, c=float(c), top_m=_positive(top_m)),
+                 expands_first=always, order=as_sampled, rollout=uniform_rollout, final=best_return)
+
+
+def more(top_m: int = 3) -> Rules:
+    """MORE: Q_guide over the prior and the best ``top_m`` returns, prior-ordered expansion, greedy
+    rollouts, Q_best as the final choice."""
+    return Rules("more", uses_prior=True, score=partial(q_guide, top_m=_positive(top_m)),
+                 expands_first=prior_beats_best_child, order=by_prior, rollout=greedy_rollout,
+                 final=prior_plus_best_return)
+
+
+MCTS = mcts()
+"""The reference's MCTS (c 2, top_m 10), ``SearchConfig``'s default."""
+MORE = more()
+"""The reference's MORE (top_m 3)."""

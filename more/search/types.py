@@ -103,44 +103,6 @@ class UniformPrior:
         return np.zeros(len(actions))
 
 
-@dataclass(frozen=True)
-class SearchConfig:
-    """One search: the rule set by name (``more.search.rules``) and its numbers.
-
-    Attributes:
-        budget: N_max, the number of iterations (one expansion plus its rollout each).
-        rules: ``mcts`` (docs/REFERENCE.md §8) or ``more`` (§9, with the prior): a name of
-            ``more.search.rules.RULES``, checked by the search and by ``TreePlanner``.
-        max_depth: pushes a branch may hold (4 for MCTS; the reference's MORE runs 2).
-        c: exploration coefficient C of UCB during search (2 for MCTS; MORE's Q_guide has none).
-        top_m: returns averaged for Q during search (m = 10 for MCTS, 3 for MORE).
-        discount: gamma applied per level in rollouts and backpropagation (0.5).
-        prior_max: eta, priors are clipped to [0, eta] where used (1.2).
-        early_stop: stop at the first graspable level-1 child (level 2 once the root is fully
-            expanded), but only after ``early_after`` iterations (-1: at once; 50 for collection).
-        widen_below: widening: when ``budget`` iterations end and no root child's best return
-            reaches this value (0: never), search ``budget`` iterations more, up to ``max_budget``
-            in all; with the default discount, 0.5 means "no graspable state within two pushes".
-        max_budget: the most iterations widening may reach (ignored when ``widen_below`` is 0).
-    """
-
-    budget: int = 50
-    rules: str = "mcts"
-    max_depth: int = 4
-    c: float = 2.0
-    top_m: int = 10
-    discount: float = 0.5
-    prior_max: float = 1.2
-    early_stop: bool = True
-    early_after: int = -1
-    widen_below: float = 0.0
-    max_budget: int = 0
-
-    def __post_init__(self) -> None:
-        if self.budget < 1 or self.max_depth < 1 or self.top_m < 1:
-            raise ValueError(f"budget, max_depth and top_m must be >= 1: {self}")
-
-
 @dataclass
 class Node:
     """A tree node: the state reached by ``action`` from ``parent``.
