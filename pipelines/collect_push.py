@@ -12,11 +12,10 @@ import logging
 from pathlib import Path
 
 import hydra
-from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from more.evaluation.collect import Collector, collect, shard_specs
-from pipelines.compose import case_suite, grasp_evaluators, play_stamp
+from more.evaluation.collect import Collection, collect, shard_specs
+from pipelines.compose import case_suite, fanout, play_stamp, trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -24,13 +23,11 @@ log = logging.getLogger(__name__)
 
 @hydra.main(config_path=CONF, config_name="collect_push", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
-    collector = Collector(instantiate(cfg.planner), instantiate(cfg.sim), grasp, planning_grasp,
-                          instantiate(cfg.episode))
     specs = shard_specs(case_suite(cfg.cases), list(cfg.switches), int(cfg.trials), int(cfg.seed))
     # the stamp says how a shard is played: not which shards, where, nor on which workers or backend
-    out = collect(cfg.out, specs, collector, int(cfg.seed), int(cfg.workers), play_stamp(cfg, cfg.planner),
-                  stats=cfg.stats, executor=str(cfg.executor), ray=OmegaConf.to_container(cfg.ray, resolve=True))
+    target = Collection(Path(cfg.out), int(cfg.seed), play_stamp(cfg, cfg.planner),
+                        Path(cfg.stats) if cfg.stats else None)
+    out = collect(target, specs, trial_setup(cfg), fanout(cfg))
     run = out["run"]
     log.info("%d shards, %d trees, %d transitions -> %s; this run: %d shards, %d transitions in %.0f s "
              "(%s per min, %d workers, %s)", out["shards"], out["decisions"], out["records"], cfg.out,

@@ -10,6 +10,8 @@ from typing import Any
 from hydra.utils import instantiate
 from omegaconf import OmegaConf, open_dict
 
+from more.evaluation.episode import TrialSetup
+from more.infra.fanout import Fanout
 from more.infra.stamp import digest, stamp
 from more.world.cases import Case, dumps
 from more.world.grasp import GraspEvaluator
@@ -21,6 +23,20 @@ def grasp_evaluators(node: Any) -> tuple[GraspEvaluator, GraspEvaluator]:
     execution = instantiate(node.execution)
     planning = execution if node.planning == node.execution else instantiate(node.planning)
     return execution, planning
+
+
+def trial_setup(cfg: Any, planner: Any | None = None, grasp: Any | None = None) -> TrialSetup:
+    """What a trial is played with, from an entry point's ``planner``, ``sim``, ``grasp`` and
+    ``episode`` nodes (``planner`` or ``grasp``: another node in their place, as the lifelong
+    collection's)."""
+    execution, planning = grasp_evaluators(cfg.grasp if grasp is None else grasp)
+    return TrialSetup(instantiate(cfg.planner if planner is None else planner), instantiate(cfg.sim), execution,
+                      planning, instantiate(cfg.episode))
+
+
+def fanout(node: Any) -> Fanout:
+    """Where the work of an entry point runs: its ``workers``, ``executor`` and ``ray`` (``conf/ray``)."""
+    return Fanout(str(node.executor), int(node.workers), OmegaConf.to_container(node.ray, resolve=True))
 
 
 def case_suite(node: Any, limit: int = 0, **overrides: Any) -> list[Case]:

@@ -12,17 +12,16 @@ import logging
 from pathlib import Path
 
 import hydra
-from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.evaluation.episode import run_episode
+from more.evaluation.episode import Trial, run_episode
 from more.infra.atomic import write_json
 from more.viz import NullRecorder, Recorder
 from more.viz.view import live_url
 from more.world import AnalyticGrasp, cases
 from more.world.suites import generated_suite
 from more.world.world import World
-from pipelines.compose import grasp_evaluators
+from pipelines.compose import trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -30,19 +29,17 @@ log = logging.getLogger(__name__)
 
 @hydra.main(config_path=CONF, config_name="demo", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    sim, planner = instantiate(cfg.sim), instantiate(cfg.planner)
-    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
+    setup = trial_setup(cfg)
     out = Path(cfg.out)
     out.mkdir(parents=True, exist_ok=True)
-    with World(sim) as execution, World(sim) as planning:
+    with World(setup.sim) as execution, World(setup.sim) as planning:
         # the suite's adversarial filter is the analytic one whatever the evaluator under test
         case = (cases.load(cfg.case) if cfg.case
                 else generated_suite(cfg.seed, 1, "adversarial", execution, AnalyticGrasp())[0])
         cases.save(case, out / f"{case.name}.txt")
         live = (cfg.viewer or live_url()) if str(cfg.record) == "live" else None
         with Recorder(out / "episode-000.rrd", live=live) if cfg.record else NullRecorder() as recorder:
-            ep = run_episode(case, 0, int(cfg.seed), planner, execution, planning, grasp,
-                             instantiate(cfg.episode), recorder, planning_grasp)
+            ep = run_episode(setup, Trial(case, 0, int(cfg.seed)), execution, planning, recorder)
     write_json(out / "result.json", ep.row())
     log.info("%s: completed=%s actions=%d (%s) in %.1f s -> %s", ep.case, ep.completed, ep.num_actions, ep.reason,
              ep.total_s, out)

@@ -21,11 +21,10 @@ import logging
 from pathlib import Path
 
 import hydra
-from hydra.utils import instantiate
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
-from more.evaluation.trials import evaluate, record_mode
-from pipelines.compose import case_suite, grasp_evaluators, run_stamp
+from more.evaluation.trials import RunLog, TrialPlan, evaluate, record_mode
+from pipelines.compose import case_suite, fanout, run_stamp, trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -34,19 +33,14 @@ log = logging.getLogger(__name__)
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     cases = case_suite(cfg.cases, int(cfg.limit))
-    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
-    planner = instantiate(cfg.planner)
+    setup = trial_setup(cfg)
+    plan = TrialPlan(int(cfg.trials), int(cfg.seed), record_mode(cfg.record))
     try:
-        episodes = evaluate(cases, planner, instantiate(cfg.sim), grasp,
-                            trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
-                            record=record_mode(cfg.record),
-                            episode=instantiate(cfg.episode),
-                            planning_grasp=planning_grasp, workers=int(cfg.workers), executor=str(cfg.executor),
-                            ray=OmegaConf.to_container(cfg.ray, resolve=True), stamp=run_stamp(cfg, cases),
-                            resume=bool(cfg.resume), viewer=cfg.viewer)
+        episodes = evaluate(cases, setup, plan, RunLog(Path(cfg.out), run_stamp(cfg, cases), bool(cfg.resume)),
+                            fanout(cfg), cfg.viewer)
     finally:
-        if hasattr(planner, "close"):  # planner.workers > 1: its planning processes
-            planner.close()
+        if hasattr(setup.planner, "close"):  # planner.workers > 1: its planning processes
+            setup.planner.close()
     summary = (Path(cfg.out) / "summary.csv").read_text()
     log.info("%d trials on %d cases -> %s\n%s", len(episodes), episodes["case"].nunique(), cfg.out, summary.rstrip())
 

@@ -14,7 +14,7 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.evaluation.gpn_eval import compare
+from more.evaluation.gpn_eval import trial_grasps, write_comparison
 from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
@@ -27,7 +27,8 @@ def main(cfg: DictConfig) -> None:
     if Path(cfg.gpn.model_dir, "model.pt").is_file():
         evaluators |= {f"gpn_{mode}": instantiate(cfg.gpn, post_checks=mode) for mode in cfg.post_checks}
     with World(instantiate(cfg.sim)) as world:
-        table = compare(evaluators, int(cfg.scenes), int(cfg.seed), int(cfg.targets), Path(cfg.out), world)
+        trials = trial_grasps(evaluators, int(cfg.scenes), int(cfg.seed), int(cfg.targets), world)
+    table = write_comparison(trials, Path(cfg.out))
     log.info("%d scenes x %d targets -> %s\n%s", int(cfg.scenes), int(cfg.targets), cfg.out,
              table.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
 

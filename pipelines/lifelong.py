@@ -17,14 +17,15 @@ from pathlib import Path
 
 import hydra
 import pandas as pd
-from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 from more.evaluation import lifelong
-from more.evaluation.collect import Collector, shard_specs
+from more.evaluation.collect import shard_specs
+from more.evaluation.episode import TrialSetup
 from more.evaluation.lifelong import Round, RoundWork, RoundZero
+from more.infra.fanout import Fanout
 from more.learning.ppn.train import PPNTrainConfig
-from pipelines.compose import case_suite, grasp_evaluators, play_stamp
+from pipelines.compose import case_suite, play_stamp, trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -39,8 +40,6 @@ def for_round(cfg: DictConfig, r: Round) -> DictConfig:
 
 def work_of(c: DictConfig, r: Round) -> RoundWork:
     """What round ``r`` plays, built from its config (``for_round``)."""
-    grasp, planning_grasp = grasp_evaluators(c.grasp)
-    sim, episode = instantiate(c.sim), instantiate(c.episode)
     arrangements = lifelong.round_arrangements(lambda n: case_suite(c.collect.cases, n_cases=n), int(c.collect.base),
                                                int(c.collect.arrangements), r.index)
     specs = shard_specs(arrangements, list(c.collect.switches), int(c.collect.trials), int(c.seed))
@@ -48,23 +47,23 @@ def work_of(c: DictConfig, r: Round) -> RoundWork:
     # that a label means the same in each round's data; the evaluation uses the pipeline's.
     collecting = c.copy()
     collecting.grasp = c.collect.grasp
-    collector = Collector(instantiate(c.collect.planner), sim, *grasp_evaluators(c.collect.grasp), episode)
 
-    def planner(ppn_dir: Path):
+    def evaluation(ppn_dir: Path) -> TrialSetup:
         node = c.evaluate.planner.copy()
         node.prior.model_dir = str(ppn_dir)
-        return instantiate(node)
+        return trial_setup(c, planner=node)
 
     cases = OmegaConf.to_container(c.evaluate.cases, resolve=True)
     # the round trains the evaluated model: run_round adds its digest to the evaluation's stamp
     eval_stamp = play_stamp(c, c.evaluate.planner, model=False, code=True,
                             extra={"cases": cases, "limit": int(c.evaluate.limit), "trials": int(c.evaluate.trials)})
-    return RoundWork(specs=specs, collector=collector, collect_stamp=play_stamp(collecting, c.collect.planner),
+    return RoundWork(specs=specs, collect=trial_setup(c, planner=c.collect.planner, grasp=c.collect.grasp),
+                     collect_stamp=play_stamp(collecting, c.collect.planner),
                      train=PPNTrainConfig(**OmegaConf.to_container(c.train, resolve=True)),
-                     eval_cases=case_suite(c.evaluate.cases, int(c.evaluate.limit)), eval_planner=planner,
-                     eval_stamp=eval_stamp, sim=sim, grasp=grasp, planning_grasp=planning_grasp, episode=episode,
-                     seed=int(c.seed), workers=int(c.collect.workers), trials=int(c.evaluate.trials),
-                     executor=str(c.collect.executor), ray=OmegaConf.to_container(c.ray, resolve=True))
+                     eval_cases=case_suite(c.evaluate.cases, int(c.evaluate.limit)), evaluation=evaluation,
+                     eval_stamp=eval_stamp, seed=int(c.seed), trials=int(c.evaluate.trials),
+                     fan=Fanout(str(c.collect.executor), int(c.collect.workers),
+                                OmegaConf.to_container(c.ray, resolve=True)))
 
 
 def round_zero(cfg: DictConfig) -> RoundZero:

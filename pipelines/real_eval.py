@@ -20,9 +20,9 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.evaluation.trials import record_mode
+from more.evaluation.trials import RunLog, TrialPlan, record_mode
 from more.robot.evaluation import evaluate_robot
-from pipelines.compose import case_suite, grasp_evaluators, run_stamp
+from pipelines.compose import case_suite, run_stamp, trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -31,16 +31,12 @@ log = logging.getLogger(__name__)
 @hydra.main(config_path=CONF, config_name="real_eval", version_base="1.3")
 def main(cfg: DictConfig) -> None:
     cases = case_suite(cfg.cases, int(cfg.limit))
-    grasp, planning_grasp = grasp_evaluators(cfg.grasp)
+    setup = trial_setup(cfg)
     robot = instantiate(cfg.robot, _convert_="all")
-    perception = instantiate(cfg.perception, _convert_="all")
+    plan = TrialPlan(int(cfg.trials), int(cfg.seed), record_mode(cfg.record))
+    log = RunLog(Path(cfg.out), run_stamp(cfg, cases, extra=("robot", "perception")), bool(cfg.resume))
     try:
-        episodes = evaluate_robot(cases, instantiate(cfg.planner), robot, instantiate(cfg.sim), grasp,
-                                  trials=int(cfg.trials), seed=int(cfg.seed), out=Path(cfg.out),
-                                  record=record_mode(cfg.record),
-                                  episode=instantiate(cfg.episode),
-                                  planning_grasp=planning_grasp, perception=perception,
-                                  stamp=run_stamp(cfg, cases, extra=("robot", "perception")), resume=bool(cfg.resume))
+        episodes = evaluate_robot(cases, setup, robot, plan, log, instantiate(cfg.perception, _convert_="all"))
     finally:
         robot.close()
     summary = (Path(cfg.out) / "summary.csv").read_text()

@@ -1,4 +1,5 @@
-"""Tests of more.world.camera: real PyBullet TinyRenderer frames against the rasterised heightmap."""
+"""Tests of more.world.camera and more.world.render: the pinhole model, and real PyBullet TinyRenderer
+frames against the rasterised heightmap."""
 
 from __future__ import annotations
 
@@ -10,22 +11,10 @@ import pytest
 
 from more.world import cases
 from more.world.bullet import p
-from more.world.camera import (
-    LOOKING_DOWN,
-    ORACLE,
-    ORACLE_FAST,
-    REALSENSE_D455,
-    RGBD,
-    Camera,
-    euler_to_matrix,
-    heightmap_from_rgbd,
-    observe_camera,
-    pointcloud,
-    render,
-    zbuffer_to_depth,
-)
+from more.world.camera import LOOKING_DOWN, ORACLE, ORACLE_FAST, REALSENSE_D455, Camera, Intrinsics, euler_to_matrix
 from more.world.cases import Case, CaseObject
 from more.world.gripper import PAD_GAP_OPEN
+from more.world.render import RGBD, heightmap_from_rgbd, observe_camera, pointcloud, render, zbuffer_to_depth
 from more.world.workspace import WORKSPACE
 from more.world.world import World
 
@@ -76,16 +65,17 @@ def test_looking_down_matches_pybullet_euler_and_axes():
         np.testing.assert_allclose(cam.R[:, 2], (0, 0, -1), atol=1e-12)  # optical axis straight down
         np.testing.assert_allclose(cam.R[:, 1], (1, 0, 0), atol=1e-12)  # image rows follow world x
         np.testing.assert_allclose(cam.R[:, 0], (0, 1, 0), atol=1e-12)  # image columns follow world y
-    assert ORACLE.width == 640 and ORACLE.height == 480 and ORACLE.fx == ORACLE.fy == 63e4
-    assert (REALSENSE_D455.width, REALSENSE_D455.height) == (1280, 720)
+    k = ORACLE.intrinsics
+    assert k.width == 640 and k.height == 480 and k.fx == k.fy == 63e4
+    assert (REALSENSE_D455.intrinsics.width, REALSENSE_D455.intrinsics.height) == (1280, 720)
     assert REALSENSE_D455.rgb_std == 3.0 and REALSENSE_D455.depth_std == 0.003
-    assert math.isclose(ORACLE.fov_y, 2 * math.atan(240 / 63e4)) and math.isclose(ORACLE.aspect, 4 / 3)
+    assert math.isclose(k.fov_y, 2 * math.atan(240 / 63e4)) and math.isclose(k.aspect, 4 / 3)
 
 
 def test_matrices_match_pybullet_for_a_centred_camera():
     # cx = W/2, cy = H/2 - 1 is the symmetric frustum in this module's pixel-sample convention.
-    cam = Camera.from_euler(64, 48, 50.0, 50.0, 32.0, 23.0, (0.5, 0.0, 0.7), near=0.01, far=2.0)
-    fov = p.computeProjectionMatrixFOV(math.degrees(cam.fov_y), cam.aspect, cam.near, cam.far)
+    cam = Camera.from_euler(Intrinsics(64, 48, 50.0, 50.0, 32.0, 23.0), (0.5, 0.0, 0.7), near=0.01, far=2.0)
+    fov = p.computeProjectionMatrixFOV(math.degrees(cam.intrinsics.fov_y), cam.intrinsics.aspect, cam.near, cam.far)
     np.testing.assert_allclose(cam.projection_matrix(), np.array(fov).reshape(4, 4).T, rtol=1e-5, atol=1e-6)
     up = -cam.R[:, 1]
     view = p.computeViewMatrix(cam.position, cam.t + cam.R[:, 2], up)
@@ -107,11 +97,14 @@ def test_project_back_project_round_trip_and_depth_conversion():
 
 def test_camera_rejects_bad_parameters():
     with pytest.raises(ValueError):
-        Camera(0, 10, 1.0, 1.0, 0.0, 0.0, (0, 0, 1))
+        Intrinsics(0, 10, 1.0, 1.0, 0.0, 0.0)
     with pytest.raises(ValueError):
-        Camera(10, 10, 1.0, 1.0, 0.0, 0.0, (0, 0, 1), near=1.0, far=0.5)
+        Intrinsics(10, 10, 0.0, 1.0, 0.0, 0.0)
+    k = Intrinsics(10, 10, 1.0, 1.0, 0.0, 0.0)
     with pytest.raises(ValueError):
-        Camera(10, 10, 1.0, 1.0, 0.0, 0.0, (0, 0, 1), rotation=((1, 0, 0), (0, 1, 0), (0, 0, 2)))
+        Camera(k, (0, 0, 1), near=1.0, far=0.5)
+    with pytest.raises(ValueError):
+        Camera(k, (0, 0, 1), rotation=((1, 0, 0), (0, 1, 0), (0, 0, 2)))
     assert not REALSENSE_D455.without_noise().has_noise and REALSENSE_D455.has_noise
 
 
@@ -219,7 +212,7 @@ def test_oracle_pixels_are_exactly_the_projected_cube_footprint(world):
     pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=world.client)
     rot = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
     rgbd = render(world.client, ORACLE)
-    v, u = np.mgrid[0:ORACLE.height, 0:ORACLE.width]
+    v, u = np.mgrid[0:ORACLE.intrinsics.height, 0:ORACLE.intrinsics.width]
     top_z = pos[2] + (rot @ (0, 0, 0.0225))[2]
     world_pts = ORACLE.back_project(u, v, np.full(u.shape, ORACLE.position[2] - top_z))
     local = (world_pts - np.array(pos)) @ rot
@@ -265,7 +258,7 @@ def test_gripper_is_invisible_when_parked_and_seen_over_the_workspace(world):
 
 def test_highest_point_wins_each_cell_and_the_box_crops():
     # A synthetic frame: 1 mm pixels at 1 m depth, so 2x2 pixels share each 2 mm cell.
-    cam = Camera.from_euler(8, 8, 1000.0, 1000.0, 3.5, 3.5, (0.5, 0.0, 1.0), near=0.1, far=2.0)
+    cam = Camera.from_euler(Intrinsics(8, 8, 1000.0, 1000.0, 3.5, 3.5), (0.5, 0.0, 1.0), near=0.1, far=2.0)
     depth = np.full((8, 8), 1.0 + 0.0004, np.float32)  # the floor, 0.4 mm below the table: cropped
     seg = np.full((8, 8), 9, np.int32)
     rgb = np.full((8, 8, 3), 200, np.uint8)

@@ -22,11 +22,11 @@ import pytest
 from fanout_work import setup, work
 from hydra import compose, initialize_config_dir
 
-from more.evaluation.collect import Collector, collect, shard_specs
-from more.evaluation.episode import EpisodeConfig
-from more.evaluation.trials import evaluate
+from more.evaluation.collect import Collection, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig, TrialSetup
+from more.evaluation.trials import RunLog, TrialPlan, evaluate
 from more.infra.dispatch import WorkerDied, WorkerError
-from more.infra.fanout import RayConfig, fan_out, ray_session
+from more.infra.fanout import Fanout, RayConfig, fan_out, ray_session
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import PPNPrior
 from more.learning.ppn.store import read_shard, shard_paths
@@ -67,7 +67,7 @@ def deadline(seconds: int):
 @pytest.fixture(scope="module")
 def job():
     planner = TreePlanner(budget=3, search=SearchConfig(max_depth=4, early_after=1))
-    collector = Collector(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig(max_actions=2))
+    collector = TrialSetup(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig(max_actions=2))
     specs = shard_specs(training_suite(seed=5, n_cases=2, min_objects=5, max_objects=6), [0, 1], 1, seed=5)
     assert len(specs) == 4
     return collector, specs
@@ -76,7 +76,7 @@ def job():
 @pytest.fixture(scope="module")
 def serial(job, tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("fan") / "serial"
-    collect(out, job[1], job[0], seed=5, workers=1, progress=False)
+    collect(Collection(out, 5), job[1], job[0], Fanout(workers=1), progress=False)
     return out
 
 
@@ -98,7 +98,7 @@ def files_equal(a: Path, b: Path) -> None:
 
 def test_local_pool_collection_equals_serial(job, serial, tmp_path):
     out = tmp_path / "pool"
-    res = collect(out, job[1], job[0], seed=5, workers=2, progress=False, executor="local")
+    res = collect(Collection(out, 5), job[1], job[0], Fanout("local", 2), progress=False)
     assert res["run"]["shards"] == 4 and res["run"]["workers"] == 2
     assert json.loads((serial / "manifest.json").read_text())["records"] > 0
     files_equal(serial, out)
@@ -109,9 +109,9 @@ def test_ray_collection_equals_serial_and_extends_a_local_folder(job, serial, tm
     ray = pytest.importorskip("ray")
 
     out = tmp_path / "ray"
-    collect(out, job[1][:1], job[0], seed=5, workers=1, progress=False)  # begun locally ...
+    collect(Collection(out, 5), job[1][:1], job[0], Fanout(workers=1), progress=False)  # begun locally ...
     with deadline(240):
-        res = collect(out, job[1], job[0], seed=5, workers=2, progress=False, executor="ray")  # ... ended on Ray
+        res = collect(Collection(out, 5), job[1], job[0], Fanout("ray", 2), progress=False)  # ... ended on Ray
     assert res["run"]["shards"] == 3 and res["run"]["executor"] == "ray"
     assert not ray.is_initialized(), "the local Ray instance is shut down after the run"
     assert os.environ["RAY_USAGE_STATS_ENABLED"] == "0"
@@ -181,11 +181,11 @@ def _cases() -> list[Case]:
 
 def test_evaluation_with_two_workers_equals_serial(tmp_path):
     planner = TreePlanner(budget=3, search=SearchConfig(max_depth=4))
-    args = dict(cases=_cases(), planner=planner, sim=SimConfig(), grasp=AnalyticGrasp(), trials=2, seed=0,
-                record="first", episode=EpisodeConfig(max_actions=3))
-    serial = evaluate(out=tmp_path / "serial", **args)
+    setup = TrialSetup(planner, SimConfig(), AnalyticGrasp(), episode=EpisodeConfig(max_actions=3))
+    plan = TrialPlan(trials=2, seed=0, record="first")
+    serial = evaluate(_cases(), setup, plan, RunLog(tmp_path / "serial"))
     with deadline(120):
-        parallel = evaluate(out=tmp_path / "pool", workers=2, executor="local", **args)
+        parallel = evaluate(_cases(), setup, plan, RunLog(tmp_path / "pool"), Fanout("local", 2))
     assert len(serial) == 4 and serial["num_pushes"].sum() >= 1, "the boxed target needs a push"
     read = [pd.read_csv(tmp_path / d / "episodes.csv").drop(columns=TIME_COLUMNS) for d in ("serial", "pool")]
     pd.testing.assert_frame_equal(*read)

@@ -11,7 +11,7 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
-from more.evaluation.episode import EpisodeConfig, run_episode
+from more.evaluation.episode import EpisodeConfig, Trial, TrialSetup, run_episode
 from more.learning.gpn.evaluator import GPNGrasp
 from more.learning.gpn.net import build_gpn
 from more.planning.planners import TreePlanner
@@ -19,6 +19,7 @@ from more.search import SearchConfig
 from more.world import AnalyticGrasp
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
+from more.world.config import SimConfig
 from more.world.world import World
 from pipelines.compose import grasp_evaluators
 
@@ -53,7 +54,8 @@ def worlds():
 
 def play(case, grasp, planning_grasp, worlds, **episode):
     planner = TreePlanner(budget=4, search=SearchConfig(max_depth=2))
-    return run_episode(case, 0, 3, planner, *worlds, grasp, EpisodeConfig(**episode), planning_grasp=planning_grasp)
+    return run_episode(TrialSetup(planner, SimConfig(), grasp, planning_grasp, EpisodeConfig(**episode)),
+                       Trial(case, 0, 3), *worlds)
 
 
 def test_the_evaluators_disagree_and_the_episode_goes_on(worlds):

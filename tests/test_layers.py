@@ -1,5 +1,5 @@
 """The package layout is the architecture: each package of ``more`` is a layer and imports only the
-layers below it (``more/__init__.py`` draws the map). Checked on the source, so an import that breaks
+layers below it (``more.LAYERS`` is the map, the only one). Checked on the source, so an import that breaks
 the rule fails here, whatever runs it; the checker is shown to catch one on a planted module."""
 
 from __future__ import annotations
@@ -9,19 +9,12 @@ from pathlib import Path
 
 import pytest
 
+from more import LAYERS
+
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "more"
 
-BELOW = {
-    "infra": set(),
-    "search": set(),
-    "world": {"infra"},
-    "viz": {"infra", "world"},
-    "planning": {"infra", "search", "world"},
-    "learning": {"infra", "search", "world"},
-    "evaluation": {"infra", "search", "world", "viz", "planning", "learning"},
-    "robot": {"infra", "search", "world", "viz", "planning", "learning", "evaluation"},
-}
+BELOW = {layer: below for layer, (below, _) in LAYERS.items()}
 """Layer -> the layers it may import (its own is always allowed)."""
 FACADES = {"more.cases": "world", "more.bench": "evaluation"}
 """Top-level modules kept for the docs/DESIGN.md §4 contracts, and the layer each stands in for."""
@@ -43,13 +36,13 @@ def layer_of(module: str) -> str | None:
     return parts[1] if len(parts) > 1 and parts[0] == "more" and parts[1] in BELOW else None
 
 
-def runtime_imports(source: str, module: str) -> list[tuple[int, str]]:
-    """``(line, module)`` of every import that runs (``if TYPE_CHECKING:`` blocks left out), relative
-    imports resolved against ``module``."""
+def runtime_imports(source: str, module: str, typing: bool = False) -> list[tuple[int, str]]:
+    """``(line, module)`` of every import that runs (``if TYPE_CHECKING:`` blocks left out unless
+    ``typing``), relative imports resolved against ``module``."""
     tree = ast.parse(source)
     typing_only = set()
     for node in ast.walk(tree):
-        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+        if not typing and isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
             typing_only.update(id(n) for stmt in node.body for n in ast.walk(stmt))
     found = []
     for node in ast.walk(tree):
@@ -95,6 +88,15 @@ def project_sources() -> dict[str, str]:
     return {module_name(p): p.read_text() for p in sorted(PACKAGE.rglob("*.py"))}
 
 
+def test_the_map_is_bottom_up():
+    """A layer may import only layers listed before it in ``more.LAYERS``."""
+    seen: set[str] = set()
+    for layer, (below, what) in LAYERS.items():
+        assert below <= seen, f"{layer} may import {sorted(below - seen)}, listed after it"
+        assert what, f"{layer} says what it holds"
+        seen.add(layer)
+
+
 def test_every_package_is_a_known_layer():
     packages = {p.name for p in PACKAGE.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
     assert packages == set(BELOW)
@@ -107,8 +109,9 @@ def test_no_lower_layer_imports_a_higher_one():
 
 
 def test_no_import_cycle_between_modules():
+    """Typing-only imports included: a circle of them is still two modules that need each other."""
     files = project_sources()
-    graph = {m: {t for _, t in runtime_imports(s, m) if t in files and t != m} for m, s in files.items()}
+    graph = {m: {t for _, t in runtime_imports(s, m, typing=True) if t in files and t != m} for m, s in files.items()}
     # a package's __init__ re-exporting its modules is not a cycle of the layout
     graph = {m: {t for t in ts if not m.startswith(t + ".")} for m, ts in graph.items()}
     state: dict[str, int] = {}

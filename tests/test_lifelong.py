@@ -17,13 +17,15 @@ import torch
 from hydra import compose, initialize_config_dir
 
 from more.evaluation import lifelong
-from more.evaluation.collect import Collector, collect, shard_specs
-from more.evaluation.episode import EpisodeConfig
+from more.evaluation.collect import Collection, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig, TrialSetup
 from more.evaluation.lifelong import COLUMNS, chain, round_arrangements, run_round
+from more.infra.fanout import Fanout
 from more.learning.datasets import DatasetError
+from more.learning.ppn.data import PushData
 from more.learning.ppn.prior import load_model
 from more.learning.ppn.store import shard_paths
-from more.learning.ppn.train import PPNTrainConfig, PushData, train
+from more.learning.ppn.train import PPNTrainConfig, train
 from more.planning.planners import TreePlanner
 from more.search import SearchConfig
 from more.world.analytic_grasp import AnalyticGrasp
@@ -41,9 +43,9 @@ def round0(tmp_path_factory) -> dict:
     root = tmp_path_factory.mktemp("lifelong")
     data = root / "push_data"
     planner = TreePlanner(budget=8, search=SearchConfig(max_depth=4, early_after=4))
-    collector = Collector(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig())
+    collector = TrialSetup(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig())
     specs = shard_specs(training_suite(seed=1, n_cases=3, min_objects=5, max_objects=6), [0, 1], 1, seed=0)
-    collect(data, specs, collector, seed=0, workers=1, progress=False, stats=root / "push_data.stats.json")
+    collect(Collection(data, 0, stats=root / "push_data.stats.json"), specs, collector, Fanout(), progress=False)
     ppn = root / "stage2"
     train(data, ppn, PPNTrainConfig(model="ppn_state", model_kwargs=TINY_MODEL, epochs=1, lr=1e-3, val_every=2),
           progress=False)

@@ -12,6 +12,7 @@ import pytest
 import torch
 import torch.nn.functional as F
 
+from more.learning.ppn.data import PushData, StateLabels
 from more.learning.ppn.labels import (
     OFFSET,
     PushGeometry,
@@ -23,9 +24,9 @@ from more.learning.ppn.labels import (
     symmetry,
     world_label_maps,
 )
+from more.learning.ppn.losses import state_loss
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import direction_values, score_pushes
-from more.learning.ppn.train import PushData, StateLabels, state_loss
 
 TINY = {"width": 8, "fpn_channels": 8, "input_size": 64}
 

@@ -8,11 +8,12 @@ import torch
 from test_memory import BOXED
 from test_push_train import TINY_MODEL
 
+from more.learning.ppn.data import PushData
 from more.learning.ppn.labels import PushGeometry
+from more.learning.ppn.losses import state_loss
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import score_pushes
 from more.learning.ppn.store import REJECTED_CHILD, REJECTED_VISITS, ShardWriter
-from more.learning.ppn.train import PushData, state_loss
 from more.search.types import Node, Step
 from more.world.pushes import SamplerConfig, sample_pushes
 

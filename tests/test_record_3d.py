@@ -13,12 +13,13 @@ import numpy as np
 import pytest
 from rerun_server import headless_server, listening
 
-from more.robot.base import Frame, Intrinsics
 from more.viz import Recorder
-from more.viz.recorder import PUSH_ARROW_Z
+from more.viz.recorder3d import PUSH_ARROW_Z
 from more.viz.scene3d import pad_boxes, prism_mesh
 from more.viz.view import live_url
 from more.world.blocks import SHAPES
+from more.world.camera import Intrinsics
+from more.world.frame import Frame
 from more.world.suites import training_suite
 from more.world.world import World
 

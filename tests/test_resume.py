@@ -17,9 +17,8 @@ import pandas as pd
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
-from hydra.utils import instantiate
 
-from more.evaluation.trials import evaluate
+from more.evaluation.trials import RunLog, TrialPlan, evaluate
 from more.infra import stamp as stamps
 from more.infra.resume import ResumeError, open_log
 from more.learning.checkpoint import save_trained
@@ -28,7 +27,7 @@ from more.learning.ppn.net import build_ppn
 from more.world import cases
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
-from pipelines.compose import case_suite, grasp_evaluators, run_stamp
+from pipelines.compose import case_suite, run_stamp, trial_setup
 
 ROOT = Path(__file__).resolve().parents[1]
 BLUE = tuple(c / 255 for c in PALETTE[0])
@@ -63,9 +62,7 @@ def run(folder: Path, out: Path, *overrides: str, resume: bool = True) -> pd.Dat
                                              "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic",
                                              *overrides])
     suite = case_suite(cfg.cases)
-    grasp, planning = grasp_evaluators(cfg.grasp)
-    return evaluate(suite, instantiate(cfg.planner), instantiate(cfg.sim), grasp, 1, 0, out, "none",
-                    instantiate(cfg.episode), planning, stamp=run_stamp(cfg, suite), resume=resume)
+    return evaluate(suite, trial_setup(cfg), TrialPlan(1, 0, "none"), RunLog(out, run_stamp(cfg, suite), resume))
 
 
 def rows_of(out: Path) -> list[dict]:

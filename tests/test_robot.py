@@ -15,8 +15,9 @@ from conftest import paper_files, require
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
 
+from more.evaluation.episode import TrialSetup
+from more.evaluation.trials import RunLog, TrialPlan
 from more.planning.planners import TreePlanner
-from more.robot.base import Frame
 from more.robot.check import check_perception
 from more.robot.evaluation import evaluate_robot
 from more.robot.perception import PerceptionConfig, perceive, to_case, yaw_error
@@ -30,6 +31,7 @@ from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
 from more.world.camera import REALSENSE_D455
 from more.world.cases import Case, CaseObject, load
 from more.world.config import SimConfig
+from more.world.frame import Frame
 from more.world.world import World
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
@@ -192,7 +194,8 @@ def test_evaluation_through_the_robot_writes_the_csvs_and_resumes(tmp_path, robo
     planner = TreePlanner(budget=3, search=SearchConfig(budget=3))
     grasp = AnalyticGrasp()
     out = tmp_path / "run"
-    table = evaluate_robot(cases, planner, robot, SimConfig(), grasp, trials=1, seed=0, out=out, record="none")
+    setup = TrialSetup(planner, SimConfig(), grasp)
+    table = evaluate_robot(cases, setup, robot, TrialPlan(1, 0, "none"), RunLog(out))
     assert len(table) == 1 and (out / "summary.csv").is_file()
     per = pd.read_csv(out / "perception.csv")
     assert list(per.columns) == PERCEPTION_COLUMNS
@@ -200,7 +203,7 @@ def test_evaluation_through_the_robot_writes_the_csvs_and_resumes(tmp_path, robo
     assert per["position_error_mm"].median() < 5
     assert json.loads((out / "perception.json").read_text())["frames"] == per["step"].nunique()
     lines = (out / "episodes.jsonl").read_text()
-    again = evaluate_robot(cases, planner, robot, SimConfig(), grasp, trials=1, seed=0, out=out, record="none")
+    again = evaluate_robot(cases, setup, robot, TrialPlan(1, 0, "none"), RunLog(out))
     assert (out / "episodes.jsonl").read_text() == lines  # nothing replayed
     pd.testing.assert_frame_equal(again, table)
     pd.testing.assert_frame_equal(pd.read_csv(out / "perception.csv"), per)
@@ -228,7 +231,8 @@ def test_robot_stage_recording_shows_the_camera_and_the_believed_blocks(tmp_path
 
     cases = [_clutter(2, 5)]
     planner = TreePlanner(budget=2, search=SearchConfig(budget=2))
-    evaluate_robot(cases, planner, robot, SimConfig(), AnalyticGrasp(), trials=1, seed=0, out=tmp_path, record="first")
+    evaluate_robot(cases, TrialSetup(planner, SimConfig(), AnalyticGrasp()), robot, TrialPlan(1, 0, "first"),
+                   RunLog(tmp_path))
     (rrd,) = tmp_path.glob("*.rrd")
     seen: dict[str, set[str]] = {}
     for c in RrdReader(rrd).stream():

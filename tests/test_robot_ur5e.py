@@ -14,7 +14,7 @@ import pytest
 from hydra.utils import instantiate
 from omegaconf import OmegaConf
 
-from more.robot.base import Frame, PushResult
+from more.robot.base import PushResult
 from more.robot.calibration import (
     Calibration,
     CalibrationError,
@@ -26,6 +26,7 @@ from more.robot.rotations import rotation_matrix, rotation_vector
 from more.robot.safety import SafetyEnvelope, SafetyError
 from more.robot.ur5e import Command, UR5eRobot
 from more.world.cases import Case, CaseObject
+from more.world.frame import Frame
 
 CONF = Path(__file__).resolve().parents[1] / "conf" / "robot"
 

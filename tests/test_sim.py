@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import tempfile
 
 import numpy as np
 import pytest
@@ -183,6 +184,20 @@ def test_same_case_same_outcome_in_fresh_worlds():
             w.push(centre + (0.1, 0.0), centre + (0.0, 0.0))
             finals.append(w.snapshot().state)
     np.testing.assert_array_equal(finals[0], finals[1])
+
+
+def test_close_removes_the_mesh_folder_the_world_wrote(tmp_path, monkeypatch):
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # this test's folders only, not other processes'
+    world = World()
+    world.load(scene(obj("triangle", 0.5, 0.0, rgb=BLUE)))  # a mesh shape: its OBJ file is written
+    assert [f.name for f in tmp_path.glob("more-blocks-*/*.obj")] == ["triangle.obj"]
+    world.close()
+    assert list(tmp_path.iterdir()) == []
+    world.close()  # again: nothing left to remove, and no error
+    with World() as other:
+        other.load(scene(obj("concave", 0.5, 0.0, rgb=BLUE)))
+        assert len(list(tmp_path.glob("more-blocks-*"))) == 1
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_pybullet_import_prints_nothing_on_stdout():

@@ -18,15 +18,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from tqdm import tqdm
 
-from more.evaluation.episode import EpisodeConfig, run_episode
+from more.evaluation.episode import Trial, TrialSetup, run_episode
 from more.infra.atomic import remove_stale, write_json
-from more.infra.fanout import Fanout, RayConfig
+from more.infra.fanout import Fanout
 from more.infra.seeding import trial_seed
 from more.infra.stamp import digest, stamp
 from more.learning.datasets import DatasetError
@@ -37,10 +37,7 @@ from more.learning.ppn.store import (
     write_manifest,
     write_shard_files,
 )
-from more.planning.planners import TreePlanner
 from more.world.cases import Case, dumps
-from more.world.config import SimConfig
-from more.world.grasp import GraspEvaluator
 from more.world.world import World
 
 
@@ -60,14 +57,22 @@ class ShardSpec:
 
 
 @dataclass(frozen=True)
-class Collector:
-    """What every worker needs to play a shard (picklable)."""
+class Collection:
+    """Where a collection writes and what identifies it.
 
-    planner: TreePlanner
-    sim: SimConfig
-    grasp: GraspEvaluator
-    planning_grasp: GraspEvaluator
-    episode: EpisodeConfig
+    Attributes:
+        folder: the dataset folder (one sub-folder per shard, ``manifest.json``).
+        seed: the base seed of the shards' trials, part of the folder's identity.
+        settings: how a shard is played (a stamp; default: ``default_settings`` of the setup); a
+            folder collected under other settings or seed is refused.
+        stats: where this run's figures go (kept out of the folder, so that the folder depends only
+            on what was collected); None: not written.
+    """
+
+    folder: Path
+    seed: int = 0
+    settings: dict | None = None
+    stats: Path | None = None
 
 
 def shard_specs(arrangements: Sequence[Case], switches: Sequence[int], trials: int, seed: int) -> list[ShardSpec]:
@@ -96,14 +101,14 @@ class PlayedShard:
 
 @dataclass
 class _Worker:
-    collector: Collector
+    setup: TrialSetup
     execution: World
     planning: World
 
 
-def setup_worker(collector: Collector) -> _Worker:
+def setup_worker(setup: TrialSetup) -> _Worker:
     """One worker's state: the two PyBullet clients every shard it plays reuses."""
-    return _Worker(collector, World(collector.sim), World(collector.sim))
+    return _Worker(setup, World(setup.sim), World(setup.sim))
 
 
 def close_worker(worker: _Worker) -> None:
@@ -114,10 +119,8 @@ def close_worker(worker: _Worker) -> None:
 def play_shard(worker: _Worker, spec: ShardSpec) -> PlayedShard:
     """Play one shard's episode; the files come back to the caller, which alone writes the dataset
     folder (a worker may run on a machine that cannot see it)."""
-    c = worker.collector
     writer = ShardWriter()
-    ep = run_episode(spec.case, spec.trial, spec.seed, c.planner, worker.execution, worker.planning, c.grasp,
-                     c.episode, planning_grasp=c.planning_grasp,
+    ep = run_episode(worker.setup, Trial(spec.case, spec.trial, spec.seed), worker.execution, worker.planning,
                      on_search=lambda _step, result: writer.add_tree(result.root))
     meta = {"arrangement": spec.arrangement, "case_digest": case_digest(spec.case), "switch": spec.switch,
             "trial": spec.trial, "seed": spec.seed,
@@ -131,31 +134,28 @@ def case_digest(case: Case) -> str:
     return digest({"case": dumps(case)})
 
 
-def default_settings(collector: Collector) -> dict:
-    """A stamp of the collector's own description, for callers without a config (tests, notebooks)."""
+def default_settings(setup: TrialSetup) -> dict:
+    """A stamp of the setup's own description, for callers without a config (tests, notebooks)."""
     def describe(obj) -> str:
         if dataclasses.is_dataclass(obj):
             return repr(obj)
         return f"{type(obj).__module__}.{type(obj).__qualname__}({getattr(obj, 'config', '')!r})"
 
-    return stamp({k: describe(getattr(collector, k)) for k in ("planner", "sim", "grasp", "planning_grasp", "episode")})
+    return stamp({k: describe(getattr(setup, k)) for k in ("planner", "sim", "grasp", "planning_grasp", "episode")})
 
 
-def collect(folder: str | Path, specs: Sequence[ShardSpec], collector: Collector, seed: int, workers: int = 2,
-            settings: dict | None = None, progress: bool = True, stats: str | Path | None = None,
-            executor: str = "local", ray: RayConfig | Mapping | None = None) -> dict:
-    """Play every missing shard of ``specs`` into ``folder`` with ``workers`` workers (1: in this
-    process) on ``executor`` (``local`` processes or ``ray`` actors, ``more.infra.fanout``), and write
-    ``manifest.json``. ``settings`` (default: the collector's description) say how a shard is
-    played; a folder collected under other settings or seed is refused, and so is a shard whose
-    name now stands for another arrangement. Adding arrangements, switches or trials extends a
-    folder, whatever the backend or worker count of each run (neither is a setting). Returns the
-    manifest plus ``run``: this call's shards, records, seconds and transitions per minute, also
-    written to ``stats`` when given (kept out of the dataset folder, so the folder depends only on
-    what was collected)."""
-    folder = Path(folder)
+def collect(target: Collection, specs: Sequence[ShardSpec], setup: TrialSetup, fan: Fanout,
+            progress: bool = True) -> dict:
+    """Play every missing shard of ``specs`` into ``target.folder`` with ``fan`` (one worker: in this
+    process; more: local processes or Ray actors, ``more.infra.fanout``), and write
+    ``manifest.json``. A folder collected under other settings or seed is refused, and so is a
+    shard whose name now stands for another arrangement. Adding arrangements, switches or trials
+    extends a folder, whatever the backend or worker count of each run (neither is a setting).
+    Returns the manifest plus ``run``: this call's shards, records, seconds and transitions per
+    minute, also written to ``target.stats`` when given."""
+    folder, seed, stats = Path(target.folder), target.seed, target.stats
     folder.mkdir(parents=True, exist_ok=True)
-    settings = settings or default_settings(collector)
+    settings = target.settings or default_settings(setup)
     check_folder(folder, settings, seed)
     write_manifest(folder, settings, seed)  # marks the folder as this collection's before any shard lands
     remove_stale(folder)  # a shard a killed run was writing
@@ -167,12 +167,11 @@ def collect(folder: str | Path, specs: Sequence[ShardSpec], collector: Collector
         elif json.loads((done[spec.name] / "meta.json").read_text()).get("case_digest") != case_digest(spec.case):
             raise DatasetError(f"{done[spec.name]}: holds another arrangement under this name (the case "
                                f"generator or its seed changed); use a new folder")
-    fan = Fanout(executor, max(1, int(workers)), RayConfig.of(ray))
     t0 = time.perf_counter()
     records = 0
     bar = tqdm(total=len(todo), desc="push shards", unit="shard", disable=not progress, dynamic_ncols=True)
     try:
-        with fan.map(play_shard, todo, setup_worker, (collector,), close_worker, name=lambda s: s.name) as played:
+        with fan.map(play_shard, todo, setup_worker, (setup,), close_worker, name=lambda s: s.name) as played:
             for _, shard in played:  # as each finishes, so a killed run keeps every shard written so far
                 write_shard_files(folder / shard.name, shard.files)
                 records += shard.records

@@ -20,6 +20,7 @@ from more.planning.planners import Planner
 from more.search.types import Node, SearchResult
 from more.viz import NullRecorder, Recorder
 from more.world.cases import Case
+from more.world.config import SimConfig
 from more.world.grasp import GraspEvaluator
 from more.world.world import World
 
@@ -41,6 +42,47 @@ class EpisodeConfig:
     def __post_init__(self) -> None:
         if self.disagreement not in DISAGREEMENTS:
             raise ValueError(f"episode.disagreement must be one of {DISAGREEMENTS}, got {self.disagreement!r}")
+
+
+@dataclass(frozen=True)
+class TrialSetup:
+    """What a trial is played with: one value for the evaluation, the robot stage, data collection
+    and the lifelong rounds (picklable: a planner holding a torch PPN prior pickles with its weights,
+    so a worker gets the very network the caller loaded).
+
+    Attributes:
+        planner: chooses each push (``more.planning.planners``).
+        sim: the settings of both worlds, execution and planning.
+        grasp: decides execution grasps (executed above ``episode.grasp_threshold``).
+        planning_grasp: scores the planning world's states (terminal above 1.0); None: ``grasp``.
+        episode: the action cap, grasp threshold and disagreement rule.
+    """
+
+    planner: Planner
+    sim: SimConfig
+    grasp: GraspEvaluator
+    planning_grasp: GraspEvaluator | None = None
+    episode: EpisodeConfig = EpisodeConfig()
+
+    @property
+    def label(self) -> str:
+        """``<planner>-<budget>``, as progress bars and logs name a run."""
+        return f"{self.planner.name}-{self.planner.budget}"
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One (case, trial) work item: its seed (``more.infra.seeding.trial_seed``, which fixes every
+    random choice of the trial), and whether it is recorded."""
+
+    case: Case
+    trial: int
+    seed: int
+    record: bool = False
+
+    @property
+    def name(self) -> str:
+        return f"{self.case.name}-t{self.trial}"
 
 
 @dataclass(frozen=True)
@@ -83,23 +125,22 @@ class Episode:
         return asdict(self)
 
 
-def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: World, planning: World,
-                grasp: GraspEvaluator, config: EpisodeConfig | None = None,
+def run_episode(setup: TrialSetup, trial: Trial, execution: World, planning: World,
                 recorder: Recorder | NullRecorder | None = None,
-                planning_grasp: GraspEvaluator | None = None,
                 on_search: Callable[[int, SearchResult], None] | None = None) -> Episode:
-    """Run one trial of ``case``; ``seed`` fixes every random choice (candidate order, rollouts).
-    ``grasp`` decides execution grasps (> ``grasp_threshold``); ``planning_grasp`` (default: the same)
-    scores the planning world's states (terminal above 1.0); when the two disagree, ``config.
-    disagreement`` says what happens; ``on_search(step, result)`` sees every search (data collection
-    dumps its tree). A failed grasp is an action and the trial goes on, unless it lost the target."""
-    config = config or EpisodeConfig()
+    """Play ``trial`` with ``setup`` in the two worlds; the trial's seed fixes every random choice
+    (candidate order, rollouts). When the execution and planning evaluators disagree,
+    ``setup.episode.disagreement`` says what happens; ``on_search(step, result)`` sees every search
+    (data collection dumps its tree). A failed grasp is an action and the trial goes on, unless it
+    lost the target. ``execution`` may be any world that observes and acts (the robot stage's
+    perceived scene)."""
+    case, planner, grasp, config = trial.case, setup.planner, setup.grasp, setup.episode
     rec = recorder or NullRecorder()
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(trial.seed)
     execution.load(case)
     planning.load(case)
     memory = EpisodeMemory()
-    model = PlanningModel(planning, planning_grasp or grasp, rng, observer=_search_timeline(rec), memory=memory)
+    model = PlanningModel(planning, setup.planning_grasp or grasp, rng, observer=_search_timeline(rec), memory=memory)
     t0 = time.perf_counter()
     plan_s = 0.0
     pushes = attempts = successes = decisions = simulations = 0
@@ -170,7 +211,8 @@ def run_episode(case: Case, trial: int, seed: int, planner: Planner, execution: 
     rec.log_observation(execution.observe(), step + 1)
     _log_world(rec, execution, step + 1)
     total = time.perf_counter() - t0
-    return Episode(case.name, trial, seed, planner.name, planner.budget, int(reason == "grasped"), pushes + attempts,
+    return Episode(case.name, trial.trial, trial.seed, planner.name, planner.budget, int(reason == "grasped"),
+                   pushes + attempts,
                    pushes, attempts, successes, plan_s, total - plan_s, total, reason, decisions, simulations,
                    ";".join(trace), ";".join(f or "-" for f in faults))
 

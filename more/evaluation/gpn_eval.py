@@ -58,11 +58,9 @@ def summarise(trials: pd.DataFrame, threshold: float = 0.8) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def compare(evaluators: dict[str, GraspEvaluator], scenes: int, seed: int, targets: int, out: Path,
-            world: World | None = None, progress: bool = True) -> pd.DataFrame:
-    """``trial_grasps`` and ``summarise``; writes ``grasps.csv``, ``summary.csv`` and ``metrics.json``
-    (per evaluator, DVC metrics) into ``out`` and returns the summary."""
-    trials = trial_grasps(evaluators, scenes, seed, targets, world, progress)
+def write_comparison(trials: pd.DataFrame, out: Path) -> pd.DataFrame:
+    """``summarise`` of ``trial_grasps``' table; writes ``grasps.csv``, ``summary.csv`` and
+    ``metrics.json`` (per evaluator, DVC metrics) into ``out`` and returns the summary."""
     table = summarise(trials)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "grasps.csv", trials)

@@ -31,27 +31,24 @@ import json
 import re
 import shutil
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from more.evaluation.collect import Collector, ShardSpec, collect
-from more.evaluation.episode import EpisodeConfig
+from more.evaluation.collect import Collection, ShardSpec, collect
+from more.evaluation.episode import TrialSetup
 from more.evaluation.metrics import summarise
-from more.evaluation.trials import evaluate
+from more.evaluation.trials import RunLog, TrialPlan, evaluate
 from more.infra.atomic import plain, write_json
-from more.infra.fanout import RayConfig
+from more.infra.fanout import Fanout
 from more.infra.resume import read_rows
 from more.infra.stamp import digest, file_digest
 from more.learning.ppn.store import shard_paths
 from more.learning.ppn.train import PPNTrainConfig, train
-from more.planning.planners import Planner
 from more.world.cases import Case
-from more.world.config import SimConfig
-from more.world.grasp import GraspEvaluator
 
 ROUND_FILE = "round.json"
 COLUMNS = ["round", "planner_collect", "arrangements", "new_transitions", "total_transitions", "train_s",
@@ -117,31 +114,35 @@ def rounds(prev: str | Path, data: Sequence[str | Path], root: str | Path, count
     return [Round(int(index), Path(prev), tuple(Path(d) for d in data), Path(out))]
 
 
-@dataclass
+@dataclass(frozen=True)
 class RoundWork:
-    """How a round is played: collection shards and collector (its planner's prior is the previous
-    PPN), the stamp of the collection's settings (``more.infra.stamp``; the previous PPN's digest is
-    added here), seed, workers and where they run (``executor``, ``ray``: ``more.infra.fanout``);
-    the fine-tune's training config (``model``, ``model_kwargs`` and ``init`` are taken from the
-    previous PPN); the evaluation cases, a planner built from the round's PPN folder, the stamp of
-    its settings, trials and the simulation, grasp and episode settings."""
+    """How a round is played.
+
+    Attributes:
+        specs: the collection's shards (``shard_specs`` of the round's new arrangements).
+        collect: what the shards are played with (its planner's prior is the previous PPN).
+        collect_stamp: the collection's settings (``more.infra.stamp``); the previous PPN's digest is
+            added here.
+        train: the fine-tune's training config (``model``, ``model_kwargs`` and ``init`` are taken from
+            the previous PPN).
+        eval_cases: the evaluation suite.
+        evaluation: the evaluation's setup for a round's PPN folder (MORE-N with that PPN as prior).
+        eval_stamp: the evaluation's settings (the new PPN's digest is added here).
+        seed: the collection's and the evaluation's base seed.
+        trials: evaluation trials per case.
+        fan: where the collection's workers run (the evaluation runs in this process, for its times).
+    """
 
     specs: Sequence[ShardSpec]
-    collector: Collector
+    collect: TrialSetup
     collect_stamp: dict
     train: PPNTrainConfig
     eval_cases: Sequence[Case]
-    eval_planner: Callable[[Path], Planner]
+    evaluation: Callable[[Path], TrialSetup]
     eval_stamp: dict
-    sim: SimConfig
-    grasp: GraspEvaluator
-    planning_grasp: GraspEvaluator
-    episode: EpisodeConfig
     seed: int = 0
-    workers: int = 2
     trials: int = 1
-    executor: str = "local"
-    ray: RayConfig | Mapping | None = None
+    fan: Fanout = Fanout(workers=2)
 
 
 def finetune_config(base: PPNTrainConfig, prev: Path) -> PPNTrainConfig:
@@ -180,15 +181,14 @@ def run_round(r: Round, w: RoundWork, progress: bool = True) -> dict:
 
     # (a) the round's planner (MORE with the previous PPN) solves the round's arrangements
     settings = {**w.collect_stamp, "inputs": {**w.collect_stamp["inputs"], "prior": file_digest(r.prev / "model.pt")}}
-    res = collect(r.data_dir, w.specs, w.collector, w.seed, w.workers, settings, progress=progress,
-                  executor=w.executor, ray=w.ray)
+    res = collect(Collection(r.data_dir, w.seed, settings), w.specs, w.collect, w.fan, progress=progress)
     run = res["run"]
     work["shards"] = run["shards"]
     if run["shards"]:
         state["collect_s"] = round(state.get("collect_s", 0.0) + run["seconds"], 2)
-    state["collect"] = {"planner": f"{w.collector.planner.name.upper()}-{w.collector.planner.budget}",
+    state["collect"] = {"planner": w.collect.label.upper(),
                         "shards": res["shards"], "records": res["records"], "decisions": res["decisions"],
-                        "arrangements": arrangements(r.data_dir), "workers": w.workers}
+                        "arrangements": arrangements(r.data_dir), "workers": w.fan.workers}
     state.setdefault("collect_s", 0.0)
     write_state(r.out, state)
 
@@ -225,9 +225,8 @@ def run_round(r: Round, w: RoundWork, progress: bool = True) -> dict:
     log = r.eval_dir / "episodes.jsonl"
     before = _lines(log) if same else 0
     t0 = time.perf_counter()
-    episodes = evaluate(w.eval_cases, w.eval_planner(r.ppn_dir), w.sim, w.grasp, trials=w.trials, seed=w.seed,
-                        out=r.eval_dir, record="none", episode=w.episode, planning_grasp=w.planning_grasp,
-                        stamp=settings, resume=same)
+    episodes = evaluate(w.eval_cases, w.evaluation(r.ppn_dir), TrialPlan(w.trials, w.seed, "none"),
+                        RunLog(r.eval_dir, settings, same))
     work["trials"] = _lines(log) - before
     if work["trials"]:
         state["eval"]["wall_s"] = round(state["eval"]["wall_s"] + time.perf_counter() - t0, 2)

@@ -1,8 +1,9 @@
 """The robot interface the robot stage drives: a camera and two motion primitives in world metres.
 
 What a planner may know of reality is exactly what ``Robot`` gives: RGB-D frames with the camera's
-calibration, and whether a grasp held something. No backend hands out object poses; the simulated
-stand-in for reality (``more.robot.sim_real``) keeps its own only for scoring perception afterwards.
+calibration (``more.world.frame.Frame``), and whether a grasp held something. No backend hands out
+object poses; the simulated stand-in for reality (``more.robot.sim_real``) keeps its own only for
+scoring perception afterwards.
 
 World frame: the robot base frame, z up, table top at z = 0, workspace as ``more.world.workspace``
 (the paper's arm stands at the origin in front of the workspace, docs/REFERENCE.md §5).
@@ -13,51 +14,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
-import numpy as np
-
 from more.robot.safety import SafetyEnvelope
 
 if TYPE_CHECKING:
     from more.world.cases import Case
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics of an image (OpenCV convention: u = column, v = row, pixel centres).
-
-    Attributes:
-        width, height: image size, pixels. fx, fy: focal lengths, pixels. cx, cy: principal point, pixels.
-    """
-
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-
-    @property
-    def K(self) -> np.ndarray:  # noqa: N802 - the usual name of the intrinsics matrix
-        """``[3, 3]`` intrinsics matrix."""
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
-
-
-@dataclass(frozen=True)
-class Frame:
-    """One RGB-D capture, depth registered to colour.
-
-    Attributes:
-        rgb: ``[H, W, 3]`` uint8 colour.
-        depth: ``[H, W]`` float32 metres along the optical axis; 0 where the sensor has no return.
-        intrinsics: of both images.
-        world_from_camera: ``[4, 4]`` extrinsics from the hand-eye calibration (camera frame: x right,
-            y down, z forward), i.e. what the calibration *believes*; the true pose may differ.
-    """
-
-    rgb: np.ndarray
-    depth: np.ndarray
-    intrinsics: Intrinsics
-    world_from_camera: np.ndarray
+    from more.world.frame import Frame
 
 
 @dataclass(frozen=True)
@@ -107,4 +68,4 @@ class Robot(Protocol):
         ...
 
 
-__all__ = ["Robot", "Frame", "Intrinsics", "PushResult"]
+__all__ = ["Robot", "PushResult"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -14,9 +14,9 @@ import numpy as np
 import yaml
 
 from more.infra.atomic import write_text
-from more.robot.base import Intrinsics
+from more.world.camera import REALSENSE_D455, Intrinsics
 
-_INTRINSICS = ("width", "height", "fx", "fy", "cx", "cy")
+_INTRINSICS = tuple(f.name for f in fields(Intrinsics))  # width, height, fx, fy, cx, cy
 
 
 class CalibrationError(ValueError):
@@ -97,9 +97,5 @@ def save_calibration(calibration: Calibration, path: str | Path) -> None:
 
 def nominal_calibration() -> Calibration:
     """The simulation's nominal D455 (``REALSENSE_D455``): 0.7 m above (0.5, 0), looking down."""
-    from more.world.camera import REALSENSE_D455 as cam
-
-    m = np.eye(4)
-    m[:3, :3], m[:3, 3] = cam.R, cam.t
-    return Calibration(tuple(tuple(float(v) for v in row) for row in m),
-                       Intrinsics(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy))
+    cam = REALSENSE_D455
+    return Calibration(tuple(tuple(float(v) for v in row) for row in cam.world_from_camera), cam.intrinsics)

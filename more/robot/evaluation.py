@@ -11,48 +11,41 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 
-from more.evaluation.episode import Episode, EpisodeConfig, run_episode
-from more.evaluation.trials import run_trials
+from more.evaluation.episode import Episode, Trial, TrialSetup, run_episode
+from more.evaluation.trials import RunLog, TrialPlan, run_trials
 from more.infra.atomic import write_csv, write_json
 from more.infra.resume import open_log, read_rows
-from more.infra.seeding import trial_seed
-from more.planning.planners import Planner
 from more.robot.base import Robot
 from more.robot.perception import PerceptionConfig
 from more.robot.scene import PERCEPTION_COLUMNS, BeliefWorld, PerceivedScene, perception_summary
 from more.viz import NullRecorder, Recorder
 from more.world.cases import Case
-from more.world.config import SimConfig
-from more.world.grasp import GraspEvaluator
 
 
-def evaluate_robot(cases: Sequence[Case], planner: Planner, robot: Robot, sim: SimConfig, grasp: GraspEvaluator,
-                   trials: int, seed: int, out: Path, record: str = "first", episode: EpisodeConfig | None = None,
-                   planning_grasp: GraspEvaluator | None = None,
-                   perception: PerceptionConfig | None = None, stamp: Any = None, resume: bool = True) -> pd.DataFrame:
-    """Run the planner through ``robot`` (module docstring); returns the episodes table. Both resume
-    logs carry ``stamp`` (``more.evaluation.trials.run_trials``)."""
+def evaluate_robot(cases: Sequence[Case], setup: TrialSetup, robot: Robot, plan: TrialPlan, log: RunLog,
+                   perception: PerceptionConfig | None = None) -> pd.DataFrame:
+    """Run ``setup``'s planner through ``robot`` (module docstring); returns the episodes table. Both
+    resume logs carry ``log.stamp`` (``more.evaluation.trials.RunLog``)."""
     truth = getattr(robot, "hidden_truth", None)  # only the simulated reality can be scored
-    log = out / "perception.jsonl"
-    with BeliefWorld(sim) as belief, open_log(log, stamp, resume) as sink:
+    out = log.out
+    rows_log = out / "perception.jsonl"
+    with BeliefWorld(setup.sim) as belief, open_log(rows_log, log.stamp, log.resume) as sink:
         scene = PerceivedScene(robot, belief, perception or PerceptionConfig(), truth)
 
-        def play(case: Case, trial: int, s: int, recorder: Recorder | NullRecorder) -> Episode:
-            scene.seed = s
-            ep = run_episode(case, trial, s, planner, scene, belief, grasp, episode, recorder, planning_grasp)
+        def play(item: Trial, recorder: Recorder | NullRecorder) -> Episode:
+            scene.seed = item.seed
+            ep = run_episode(setup, item, scene, belief, recorder)
             if truth is not None:
-                key = dict(case=case.name, trial=trial, seed=s)
-                sink.append(dict(**key, rows=scene.rows))
+                sink.append(dict(case=item.case.name, trial=item.trial, seed=item.seed, rows=scene.rows))
             return ep
 
-        table = run_trials(cases, planner, trials, seed, out, play, record, stamp, resume)
+        table = run_trials(cases, setup.label, plan, log, play)
     if truth is not None:
-        wanted = {(c.name, t, trial_seed(seed, c.name, t)) for c in cases for t in range(trials)}
-        rows = _perception_rows(log, wanted)
+        wanted = {(t.case.name, t.trial, t.seed) for t in plan.items(cases)}
+        rows = _perception_rows(rows_log, wanted)
         write_csv(out / "perception.csv", pd.DataFrame(rows, columns=PERCEPTION_COLUMNS))
         write_json(out / "perception.json", perception_summary(rows))
     return table

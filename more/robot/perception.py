@@ -1,7 +1,7 @@
 """Perception for the robot stage: RGB-D frame -> the blocks on the table, shape and planar pose.
 
 1. The frame's point cloud (calibrated intrinsics and extrinsics) is binned into a top-down
-   heightmap over the workspace plus a margin (``more.world.camera.heightmap_from_rgbd``, highest
+   heightmap over the workspace plus a margin (``more.world.render.heightmap_from_rgbd``, highest
    point wins), so blocks overhanging the edge are seen whole.
 2. Foreground = cells higher than ``min_height`` above the table; tops = higher than
    ``top_height`` (blocks are 4.5 cm tall; the camera sees the sides of blocks away from its axis).
@@ -30,14 +30,15 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from more.robot.base import Frame
 from more.world.arrangements import REST_Z
 from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
-from more.world.camera import RGBD, Camera, heightmap_from_rgbd
+from more.world.camera import Camera
 from more.world.cases import Case, CaseObject
 from more.world.footprints import footprint_distance
+from more.world.frame import Frame
 from more.world.heightmap import PlacedBlock, rasterise
 from more.world.observation import Observation
+from more.world.render import RGBD, heightmap_from_rgbd
 from more.world.workspace import WORKSPACE, Workspace
 
 SYMMETRY = {"cube": 4, "rect": 2, "half-cube": 2, "cylinder": 0, "triangle": 1, "concave": 1, "half-cylinder": 1}
@@ -121,9 +122,7 @@ def perceive(frame: Frame, config: PerceptionConfig = PerceptionConfig(),
 
 def frame_heightmap(frame: Frame, grid: Workspace) -> Observation:
     """Colour and height over ``grid`` from the frame's point cloud (labels all 0)."""
-    k, t = frame.intrinsics, np.asarray(frame.world_from_camera, float)
-    cam = Camera(k.width, k.height, k.fx, k.fy, k.cx, k.cy, tuple(t[:3, 3]), tuple(map(tuple, t[:3, :3])),
-                 near=0.01, far=10.0)
+    cam = Camera.from_pose(frame.intrinsics, frame.world_from_camera, near=0.01, far=10.0)
     depth = np.where(frame.depth > 0, frame.depth, cam.far).astype(np.float32)  # no return: far below
     rgbd = RGBD(frame.rgb, depth, np.zeros(depth.shape, np.int32), cam)
     return heightmap_from_rgbd(rgbd, grid)

@@ -21,16 +21,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from more.robot.base import Frame, Robot
+from more.robot.base import Robot
 from more.robot.perception import Detection, PerceptionConfig, perceive, to_case, yaw_error
 from more.robot.sim_real import TrueObject
 from more.world.blocks import BlockShape
 from more.world.cases import Case
+from more.world.frame import Frame
 from more.world.heightmap import PlacedBlock
+from more.world.motions import ActionOutcome
 from more.world.observation import Observation
 from more.world.push_rule import push_fault
 from more.world.workspace import WORKSPACE, Workspace
-from more.world.world import ActionOutcome, Snapshot, World
+from more.world.world import Snapshot, World
 
 PERCEPTION_COLUMNS = ["case", "trial", "seed", "step", "object", "shape_true", "shape_est", "position_error_mm",
                       "yaw_error_deg", "fit", "detected", "on_table"]

@@ -14,13 +14,15 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from more.robot.base import Frame, Intrinsics, PushResult
+from more.robot.base import PushResult
 from more.robot.safety import SafetyEnvelope
 from more.world.blocks import shape_from_file_name
 from more.world.bullet import p
-from more.world.camera import REALSENSE_D455, Camera, euler_to_matrix, render
+from more.world.camera import REALSENSE_D455, Camera, euler_to_matrix
 from more.world.cases import Case
 from more.world.config import SimConfig
+from more.world.frame import Frame
+from more.world.render import render
 from more.world.world import World
 
 
@@ -124,10 +126,7 @@ class SimRealRobot:
         """Render the true camera (noise on), report the calibrated one; no return -> depth 0."""
         shot = render(self._world.client, self._true_camera, self._noise)
         depth = np.where(shot.seg >= 0, shot.depth, 0.0).astype(np.float32)
-        cam = self.camera
-        extrinsics = np.eye(4)
-        extrinsics[:3, :3], extrinsics[:3, 3] = cam.R, cam.t
-        return Frame(shot.rgb, depth, Intrinsics(cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy), extrinsics)
+        return Frame(shot.rgb, depth, self.camera.intrinsics, self.camera.world_from_camera)
 
     def push(self, start: tuple[float, float], end: tuple[float, float]) -> PushResult:
         self.envelope.check_push(start, end)

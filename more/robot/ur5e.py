@@ -36,10 +36,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from more.robot.base import Frame, Intrinsics, PushResult
+from more.robot.base import PushResult
 from more.robot.calibration import CalibrationError, load_calibration, nominal_calibration
 from more.robot.rotations import rotation_vector
 from more.robot.safety import SafetyEnvelope, SafetyError
+from more.world.camera import Intrinsics
+from more.world.frame import Frame
 
 if TYPE_CHECKING:
     from more.world.cases import Case

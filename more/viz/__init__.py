@@ -1,8 +1,9 @@
 """Rerun recordings (``.rrd``) of episodes and searches. Importing this package never imports rerun:
 only a ``Recorder`` does, after switching rerun's analytics off (``telemetry``).
 
-``recorder`` (the two recorders), ``drawing`` (colours and pad outlines), ``tree_layout`` (search
-trees as node-link diagrams), ``blueprint`` (the viewer layout), ``telemetry`` (no usage data).
+``recorder`` (the two recorders), ``recorder3d`` (their 3-D view), ``drawing`` (colours and pad
+outlines), ``scene3d`` (the 3-D view's geometry), ``tree_layout`` (search trees as node-link diagrams),
+``blueprint`` (the viewer layout), ``telemetry`` (no usage data).
 """
 
 from more.viz.blueprint import default_blueprint

@@ -20,6 +20,8 @@ Entity tree (defaults; every method takes its own ``path``)::
     search/tree/{links,nodes}    node-link diagram of a search tree     (log_tree_nodes)
     search/state/{color,actions} the tree's root state and its expanded actions
 
+The ``world/...`` methods are ``more.viz.recorder3d.Recorder3D``'s, which :class:`Recorder` mixes in.
+
 Timelines: every method takes an explicit ``step`` and a ``timeline`` (``"episode"`` or ``"search"``);
 the recorder clears the thread's time before each call, so a row carries exactly the timelines it is
 given (``extra_times={"episode": k}`` adds more, e.g. to see a search step on the episode timeline).
@@ -55,20 +57,15 @@ from more.viz.drawing import (
     label_color,
     rc_to_xy,
 )
-from more.viz.scene3d import grasp_path, pad_boxes, prism_mesh, push_path, table_box, workspace_outline
+from more.viz.recorder3d import Recorder3D
 from more.viz.telemetry import import_rerun
 from more.viz.tree_layout import draw_tree, layout_tree
 
 if TYPE_CHECKING:
-    from more.robot.base import Frame
-    from more.world.heightmap import PlacedBlock
     from more.world.observation import Observation
-    from more.world.workspace import Workspace
 
 HEIGHT_RANGE = (0.0, 0.06)
 """Metres above the table the height images' colormap spans: the table to just above a block (0.045 m)."""
-PUSH_ARROW_Z = 0.07
-"""Metres above the table a push's 3-D arrow is drawn: above the tallest block (0.045 m), so it shows."""
 
 
 class _ClosesOnExit:
@@ -114,7 +111,7 @@ class NullRecorder(_ClosesOnExit):
     log_blocks = log_push_path = log_grasp_path = log_camera = _ignore
 
 
-class Recorder(_ClosesOnExit):
+class Recorder(Recorder3D, _ClosesOnExit):
     """One ``rr.RecordingStream`` streaming to one ``.rrd`` file.
 
     Args:
@@ -342,118 +339,6 @@ class Recorder(_ClosesOnExit):
         """Clear ``path`` (and its children when ``recursive``) from ``step`` on."""
         self._at(timeline, step, extra_times)
         self.rec.log(path, self._rr.Clear(recursive=recursive))
-
-    # --- 3-D ------------------------------------------------------------------------------------------
-    def log_blocks(
-        self,
-        blocks: Sequence[PlacedBlock],
-        step: int,
-        timeline: str = "episode",
-        path: str = "world",
-        *,
-        workspace: Workspace | None = None,
-        clear_actions: bool = True,
-        extra_times: Mapping[str, int] | None = None,
-    ) -> None:
-        """The blocks at their poses in the 3-D view: each label's prism mesh once, static, in its
-        object frame (again only if the label's shape or colour changes, e.g. the next case in the same
-        file), and its pose at ``step`` as the entity's transform. The first call also logs, static,
-        the world's axes (z up), the table slab and the workspace outline. ``clear_actions`` clears
-        ``path/actions`` at this step (log the state before the action taken from it)."""
-        rr = self._rr
-        if not self._meshes:
-            from more.world.workspace import WORKSPACE  # noqa: PLC0415 -- the default workspace
-
-            ws = workspace or WORKSPACE
-            centre, half = table_box(ws)
-            self.rec.log(path, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-            self.rec.log(f"{path}/table", rr.Boxes3D(centers=[centre], half_sizes=[half], colors=[(150, 150, 150)],
-                                                     fill_mode="solid"), static=True)
-            self.rec.log(f"{path}/workspace", rr.LineStrips3D([workspace_outline(ws)], colors=[(60, 60, 60)],
-                                                              radii=0.001), static=True)
-        for b in blocks:
-            key = (b.shape.name, tuple(int(c) for c in b.rgb))
-            entity = f"{path}/blocks/{int(b.label)}"
-            if self._meshes.get(int(b.label)) != key:
-                vertices, triangles = prism_mesh(b.shape)
-                self.rec.log(entity, rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
-                                               albedo_factor=(*key[1], 255)), static=True)
-                self._meshes[int(b.label)] = key
-        self._at(timeline, step, extra_times)
-        for b in blocks:
-            self.rec.log(f"{path}/blocks/{int(b.label)}",
-                         rr.Transform3D(translation=np.asarray(b.position, float), mat3x3=np.asarray(b.rotation)))
-        if clear_actions:
-            self.rec.log(f"{path}/actions", rr.Clear(recursive=True))
-
-    def log_push_path(
-        self,
-        start_xy: Sequence[float],
-        end_xy: Sequence[float],
-        z: float,
-        step: int,
-        timeline: str = "episode",
-        path: str = "world/actions/push",
-        color: Sequence[int] = PUSH_COLOR,
-        *,
-        extra_times: Mapping[str, int] | None = None,
-    ) -> None:
-        """A push in the 3-D view from ``start_xy`` to ``end_xy`` (metres, world): an arrow drawn at
-        ``PUSH_ARROW_Z``, above the blocks (at the pads' height ``z`` the blocks hide it), and the pads'
-        own path as a thin line at ``z`` under ``<path>/pads``."""
-        rr = self._rr
-        self._at(timeline, step, extra_times)
-        start, end = np.asarray(start_xy), np.asarray(end_xy)
-        origin, vector = push_path(start, end, max(z, PUSH_ARROW_Z))
-        self.rec.log(path, rr.Arrows3D(origins=[origin], vectors=[vector], colors=[tuple(color)], radii=0.003))
-        pads, along = push_path(start, end, z)
-        self.rec.log(f"{path}/pads", rr.LineStrips3D([[pads, pads + along]], colors=[tuple(color)], radii=0.001))
-
-    def log_grasp_path(
-        self,
-        xy: Sequence[float],
-        angle_rad: float,
-        bottom_z: float,
-        top_z: float,
-        step: int,
-        success: bool | None = None,
-        timeline: str = "episode",
-        path: str = "world/actions/grasp",
-        *,
-        extra_times: Mapping[str, int] | None = None,
-    ) -> None:
-        """A top-down grasp in the 3-D view: the tip's path down to ``bottom_z`` and up to ``top_z``
-        (metres, world) and the two open pads at the bottom, across the closing axis of image-plane
-        angle ``angle_rad`` (``World.grasp``); coloured as ``log_grasp``."""
-        rr = self._rr
-        self._at(timeline, step, extra_times)
-        color = GRASP_COLORS[None if success is None else bool(success)]
-        self.rec.log(path, rr.LineStrips3D([grasp_path(xy, bottom_z, top_z)], colors=[color], radii=0.002))
-        centres, half, yaw = pad_boxes(xy, angle_rad, bottom_z)
-        turn = rr.RotationAxisAngle(axis=(0.0, 0.0, 1.0), radians=float(yaw))
-        self.rec.log(f"{path}/pads", rr.Boxes3D(centers=centres, half_sizes=half, rotations=[turn, turn],
-                                                colors=[color], fill_mode="solid"))
-
-    def log_camera(
-        self,
-        frame: Frame,
-        step: int,
-        timeline: str = "episode",
-        path: str = "world/camera",
-        *,
-        image_plane_m: float = 0.1,
-        extra_times: Mapping[str, int] | None = None,
-    ) -> None:
-        """A robot camera frame in the 3-D view: the camera at its (calibrated) pose
-        ``frame.world_from_camera`` as a pinhole of ``frame.intrinsics`` (x right, y down, z forward)
-        with the colour image on its image plane, drawn ``image_plane_m`` metres in front of it."""
-        rr = self._rr
-        self._at(timeline, step, extra_times)
-        pose, k = np.asarray(frame.world_from_camera, float), frame.intrinsics
-        self.rec.log(path, rr.Transform3D(translation=pose[:3, 3], mat3x3=pose[:3, :3]))
-        self.rec.log(path, rr.Pinhole(image_from_camera=k.K, resolution=(k.width, k.height),
-                                      camera_xyz=rr.ViewCoordinates.RDF, image_plane_distance=image_plane_m))
-        self.rec.log(f"{path}/image", self._color_image(np.asarray(frame.rgb), 90))
 
     # --- search ---------------------------------------------------------------------------------------
     def log_tree_nodes(

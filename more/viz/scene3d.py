@@ -1,6 +1,6 @@
 """Geometry of the 3-D view, without rerun: block prisms as triangle meshes, the table slab, and the
 gripper's push and grasp paths, all in metres in the world frame (z up, the table at
-``Workspace.table_z``). :class:`more.viz.recorder.Recorder` logs what these return."""
+``Workspace.table_z``). :class:`more.viz.recorder3d.Recorder3D` logs what these return."""
 
 from __future__ import annotations
 

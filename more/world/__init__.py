@@ -6,9 +6,10 @@ Everything above this layer sees the world through ``World``, ``Observation`` an
 from more.world.analytic_grasp import AnalyticGrasp, AnalyticGraspConfig
 from more.world.config import SimConfig
 from more.world.grasp import GraspEstimate, GraspEvaluator
+from more.world.motions import ActionOutcome
 from more.world.observation import Observation
 from more.world.workspace import WORKSPACE, Workspace
-from more.world.world import ActionOutcome, Snapshot, World
+from more.world.world import Snapshot, World
 
 __all__ = ["ActionOutcome", "AnalyticGrasp", "AnalyticGraspConfig", "GraspEstimate", "GraspEvaluator", "Observation",
            "SimConfig", "Snapshot", "WORKSPACE", "Workspace", "World"]

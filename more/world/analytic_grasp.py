@@ -33,44 +33,44 @@ from more.world.observation import Observation
 
 @dataclass(frozen=True)
 class AnalyticGraspConfig:
-    """Image-check constants, heightmap pixels (2 mm). Defaults from docs/REFERENCE.md §5 and §7.
-
-    Attributes:
-        finger_inner, finger_outer: finger footprint spans ``finger_inner..finger_outer`` px from the
-            grasp centre along the closing axis, on both sides.
-        finger_half_width: footprint spans ± this many px across the closing axis.
-        window_half_rows, window_half_cols: the one-object window (13 x 35 px).
-        halve_fraction, zero_fraction: other-object pixel fractions of the window that halve / zero
-            the score (1/20 and 1/10 in simulation).
-        clearance_px: clearance (px) at which a feasible grasp reaches the top score.
-        centre_radius: grasp centres are the target pixels within this many px of the target's
-            centroid. Off-centre grasps close on corners and slip (measured: a third of the > 1.0
-            grasps failed in sim when every target pixel was a candidate); the GPN learns this,
-            the analytic check has to be told.
-        friction_slope: slope limit, below tan of the friction cone (pad-object friction 0.45, §1) to leave
-            room for the 2 mm rasterisation of a face.
-        unstable_factor: a grasp whose pad, on either side, meets a face sloped more steeply than
-            the friction cone (the target's outline at the pad's side edge protrudes more than
-            ``friction_slope * finger_half_width`` px beyond its outline at the pad's centre line)
-            squeezes the target out, as with a triangle's two sloped sides; its score is
-            multiplied by this factor.
-        feasible_score, clearance_bonus, infeasible_max: the score scale described above.
-    """
+    """Image-check constants, heightmap pixels (2 mm). Defaults from docs/REFERENCE.md §5 and §7."""
 
     finger_inner: int = 19
+    """The finger footprint spans ``finger_inner..finger_outer`` px from the grasp centre along the
+    closing axis, on both sides."""
     finger_outer: int = 31
+    """See ``finger_inner``."""
     finger_half_width: int = 5
+    """The finger footprint spans ± this many px across the closing axis."""
     window_half_rows: int = 6
+    """Half height of the one-object window, px (13 x 35 px in all)."""
     window_half_cols: int = 17
+    """Half width of the one-object window, px."""
     halve_fraction: float = 1 / 20
+    """Other-object pixel fraction of the window that halves the score (1/20 in simulation)."""
     zero_fraction: float = 1 / 10
+    """Other-object pixel fraction of the window that zeroes the score (1/10 in simulation)."""
     clearance_px: int = 4
+    """Clearance, px, at which a feasible grasp reaches the top score."""
     feasible_score: float = 0.9
+    """Score of a feasible grasp with no clearance to spare."""
     clearance_bonus: float = 0.3
+    """What a feasible grasp gains at ``clearance_px`` of clearance (in proportion below it)."""
     infeasible_max: float = 0.75
+    """An infeasible grasp scores ``infeasible_max * (1 - f) ** 2``, ``f`` the occupied fraction of its
+    finger footprints."""
     centre_radius: float = 2.0
+    """Grasp centres are the target pixels within this many px of the target's centroid. Off-centre
+    grasps close on corners and slip (measured: a third of the > 1.0 grasps failed in sim when every
+    target pixel was a candidate); the GPN learns this, the analytic check has to be told."""
     friction_slope: float = 0.3
+    """Slope limit, below tan of the friction cone (pad-object friction 0.45, §1) to leave room for the
+    2 mm rasterisation of a face."""
     unstable_factor: float = 0.5
+    """A grasp whose pad, on either side, meets a face sloped more steeply than the friction cone (the
+    target's outline at the pad's side edge protrudes more than ``friction_slope * finger_half_width``
+    px beyond its outline at the pad's centre line) squeezes the target out, as with a triangle's two
+    sloped sides; its score is multiplied by this factor."""
 
 
 class AnalyticGrasp:

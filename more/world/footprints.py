@@ -7,15 +7,32 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple, Protocol
 
 import cv2
 import numpy as np
 
 from more.world.blocks import SHAPES
 
-if TYPE_CHECKING:
-    from more.world.cases import CaseObject
+
+class Placed(Protocol):
+    """A block at a pose, all a footprint needs; ``more.world.cases.CaseObject`` is one. Structural, so
+    that the case module can use footprints without footprints knowing cases."""
+
+    @property
+    def shape(self) -> str:
+        """Shape name, a key of ``blocks.SHAPES``."""
+        ...
+
+    @property
+    def position(self) -> tuple[float, float, float]:
+        """Centre (x, y, z), metres, world frame."""
+        ...
+
+    @property
+    def euler(self) -> tuple[float, float, float]:
+        """(roll, pitch, yaw), radians, PyBullet fixed-axis XYZ."""
+        ...
 
 
 def _ccw(part: Sequence[Sequence[float]]) -> np.ndarray:
@@ -41,12 +58,12 @@ def _rotation(euler: Sequence[float]) -> np.ndarray:
             @ np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]]))
 
 
-def upright(obj: CaseObject, tolerance: float = 0.1) -> bool:
+def upright(obj: Placed, tolerance: float = 0.1) -> bool:
     """The block stands on its top or bottom face (within ``tolerance`` radians): its footprint is exact."""
     return abs(_rotation(obj.euler)[2, 2]) > math.cos(tolerance)
 
 
-def footprint(obj: CaseObject) -> list[np.ndarray]:
+def footprint(obj: Placed) -> list[np.ndarray]:
     """Footprint: convex CCW parts ``[n_i, 2]``, world x, y in metres, of a block standing on its bottom
     face or, turned over (roll or pitch pi), on its top face (then mirrored). For a block tipped on a
     side (``upright`` False) it is the yaw-turned footprint, not the block's outline."""
@@ -101,7 +118,7 @@ def distance(s: Soup, t: Soup) -> float:
     return min(_point_edge_distance(s.a, t), _point_edge_distance(t.a, s))
 
 
-def footprint_distance(a: CaseObject, b: CaseObject) -> float:
+def footprint_distance(a: Placed, b: Placed) -> float:
     """Distance between the upright footprints of two objects, metres; 0 when they touch or overlap."""
     return distance(soup(footprint(a), [a.position[:2]]), soup(footprint(b), [b.position[:2]]))
 
@@ -116,7 +133,7 @@ class Overlap:
     share: float
 
 
-def overlap(a: CaseObject, b: CaseObject, resolution: float = 2.5e-4) -> Overlap:
+def overlap(a: Placed, b: Placed, resolution: float = 2.5e-4) -> Overlap:
     """The overlap of the footprints of ``a`` and ``b`` (``Overlap(0, 0)`` when they are disjoint),
     rasterised at ``resolution`` metres, so exact to about that."""
     pa, pb = footprint(a), footprint(b)

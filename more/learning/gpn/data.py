@@ -45,22 +45,27 @@ KIND_EXECUTED, KIND_MIRROR, KIND_COLLISION = 0, 1, 2
 
 @dataclass(frozen=True)
 class CollectConfig:
-    """Attributes: objects: blocks per scene; trials: grasps tried per scene; analytic / model
-    fractions of trials proposed by the analytic evaluator (each object in turn as the target) and
-    by the model; the rest are random object pixels at random orientations; margin: metres kept from
-    the workspace edge when dropping; drop_height: metres of the lowest block; collision_clearance:
-    metres above the pads' lowest point that count as a finger collision; tipped: share of blocks
-    dropped at a random roll and pitch, so that some settle on a side face or leaning on another
-    (a failed grasp leaves the target so, and a network that never saw it scores it low)."""
+    """How grasp-network training data is collected: dropped scenes, grasps tried in each."""
 
     objects: int = 10
+    """Blocks per scene."""
     trials: int = 40
+    """Grasps tried per scene."""
     analytic: float = 0.4
+    """Fraction of the trials proposed by the analytic evaluator (each object in turn as the target)."""
     model: float = 0.0
+    """Fraction of the trials proposed by the model; the rest are random object pixels at random
+    orientations."""
     margin: float = 0.1
+    """Metres kept from the workspace edge when dropping."""
     drop_height: float = 0.05
+    """Height of the lowest block, metres."""
     collision_clearance: float = 0.01
+    """Metres above the pads' lowest point that count as a finger collision."""
     tipped: float = 0.0
+    """Share of blocks dropped at a random roll and pitch, so that some settle on a side face or
+    leaning on another (a failed grasp leaves the target so, and a network that never saw it scores
+    it low)."""
 
     def digest(self) -> str:
         return digest(asdict(self))

@@ -1,20 +1,11 @@
-"""Training of the push prediction network on MCTS trees (paper §IV-C, docs/REFERENCE.md §10).
-
-For the paper's network one record = one input (the parent state in the push's frame) and its
-label and weight maps (``more.learning.ppn.labels.label_maps``). The per-state network trains a
-tree node at a time: one input (the parent state in the world frame) and every child record's maps
-carried into that frame (``world_label_maps``), each read from the output channel of its push's
-direction (``state_loss``). Loss: SmoothL1 (beta 0.8, no reduction) times the weight map, summed
-over pixels and divided by the number of records. Two stages as the paper, each a call of ``train``:
+"""Training of the push prediction network on MCTS trees (paper §IV-C, docs/REFERENCE.md §10): the
+loop. Its data and batches are ``more.learning.ppn.data``, its losses ``losses`` (the per-state
+network reads each child record from the output channel of its push's direction, ``state_loss``),
+its held-out metrics ``metrics``. Two stages as the paper, each a call of ``train``:
 stage 1 from scratch (batch 8, lr 1e-4, cosine annealing to 1e-8 over its epochs), stage 2 from stage
 1's weights (batch 28, lr 1e-5). Unlike the reference, arrangements are split into training and
 held-out validation (every ``val_every``-th arrangement by name, with all its switches and trials),
-and each epoch reports
-
-* ``val_loss``: the same weighted loss on held-out records;
-* ``val_top1`` / ``val_top3``: over held-out search roots, how often one of the PPN's best 1 / 3
-  pushes (among the root's expanded children) is one MCTS rated best (its largest best return), with
-  ``random_top1`` / ``random_top3`` the expected rates of a uniformly random ranking.
+and each epoch reports the held-out metrics (``more.learning.ppn.metrics``).
 
 ``checkpoint.pt`` is replaced atomically after every epoch (a killed run resumes); ``model.pt`` and
 ``model.json`` are read by ``more.learning.ppn.prior.load_model``; ``metrics.csv`` / ``metrics.json`` are the
@@ -26,12 +17,9 @@ from __future__ import annotations
 import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from functools import cached_property
-from math import comb
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import torch
 from torch import nn
 from tqdm import tqdm
@@ -46,18 +34,10 @@ from more.learning.checkpoint import (
     start_run,
 )
 from more.learning.datasets import DatasetError
-from more.learning.ppn.labels import (
-    PushGeometry,
-    label_maps,
-    ppn_input,
-    state_input,
-    symmetric_push,
-    symmetry,
-    world_label_maps,
-)
+from more.learning.ppn.data import PushData
+from more.learning.ppn.losses import state_loss, weighted_loss
+from more.learning.ppn.metrics import VALIDATION_KEYS, agreement, validation_loss
 from more.learning.ppn.net import build_ppn
-from more.learning.ppn.prior import score_pushes
-from more.learning.ppn.store import REJECTED_CHILD, iter_shards
 
 
 @dataclass(frozen=True)
@@ -100,211 +80,6 @@ class PPNTrainConfig:
     channels_last: bool = True
     device: str = "auto"
     validate_epochs: int = 1
-
-
-@dataclass
-class PushData:
-    """A dataset folder in memory: ``records`` (every shard's rows, image indices made global, plus
-    ``shard``, ``arrangement`` and ``root`` = (shard, decision) id) and the stacked state images."""
-
-    records: pd.DataFrame
-    target: np.ndarray
-    objects: np.ndarray
-
-    @classmethod
-    def load(cls, folder: str | Path | Sequence[str | Path]) -> PushData:
-        """One dataset folder, or the union of several (the lifelong loop's rounds, ``more.evaluation.lifelong``):
-        with more than one, ``shard`` is ``<folder>/<shard name>`` so shards of different folders
-        never merge, while ``arrangement`` keeps its name (the split stays by arrangement)."""
-        folders = data_folders(folder)
-        frames, targets, objects, offset = [], [], [], 0
-        for f in folders:
-            for shard in iter_shards(f):
-                r = shard.records.copy()
-                r["parent"] += offset
-                r["child"] = r["child"].where(r["child"] == REJECTED_CHILD, r["child"] + offset)
-                r["shard"] = f"{Path(f).as_posix()}/{shard.name}" if len(folders) > 1 else shard.name
-                r["arrangement"] = shard.meta["arrangement"]
-                frames.append(r)
-                targets.append(shard.target)
-                objects.append(shard.objects)
-                offset += len(shard.objects)
-        records = pd.concat(frames, ignore_index=True)
-        records["root"] = records["shard"] + "/" + records["decision"].astype(str)
-        return cls(records, np.concatenate(targets), np.concatenate(objects))
-
-    @cached_property
-    def _columns(self) -> dict[str, np.ndarray]:
-        """The columns a training batch reads, as arrays: a pandas row lookup per record cost a
-        tenth of a batch's time."""
-        return {k: self.records[k].to_numpy() for k in ("parent", "r0", "c0", "r1", "c1", "label", "visits")}
-
-    def split(self, val_every: int, data_ratio: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-        """Row indices (train, val) split by arrangement (see ``PPNTrainConfig``)."""
-        names = sorted(self.records["arrangement"].unique())
-        val = {n for i, n in enumerate(names) if i % val_every == 0}
-        train = [n for n in names if n not in val]
-        if not 0 < data_ratio <= 1:
-            raise ValueError(f"data_ratio must be in (0, 1], got {data_ratio}")
-        step = max(1, round(1 / data_ratio))
-        kept = {n for i, n in enumerate(train) if i % step == 0}
-        arr = self.records["arrangement"]
-        return np.flatnonzero(arr.isin(kept).to_numpy()), np.flatnonzero(arr.isin(val).to_numpy())
-
-    def batch(self, rows: np.ndarray, input_size: int,
-              mirror: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Inputs ``[B, 2, s, s]``, targets and weights ``[B, 320, 320]`` of records ``rows``; where
-        ``mirror`` (bool ``[B]``) is set, all three are flipped across the push axis (rows)."""
-        xs, ts, ws = [], [], []
-        col = self._columns
-        for k, i in enumerate(rows):
-            g = PushGeometry(int(col["r0"][i]), int(col["c0"][i]), int(col["r1"][i]), int(col["c1"][i]))
-            p = int(col["parent"][i])
-            xs.append(ppn_input(self.target[p], self.objects[p], [g], input_size)[0])
-            t, w = label_maps(self.objects[p], g, float(col["label"][i]), int(col["visits"][i]))
-            if mirror is not None and mirror[k]:
-                xs[-1], t, w = xs[-1][:, ::-1], t[::-1], w[::-1]
-            ts.append(np.ascontiguousarray(t))
-            ws.append(np.ascontiguousarray(w))
-        return torch.from_numpy(np.stack(xs)), torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws))
-
-
-    def nodes(self, rows: np.ndarray) -> list[np.ndarray]:
-        """``rows`` grouped by tree node (their parent state), in the order of the parents."""
-        parents = self.records["parent"].to_numpy()[rows]
-        order = np.argsort(parents, kind="stable")
-        cuts = np.flatnonzero(np.diff(parents[order])) + 1
-        return [rows[g] for g in np.split(order, cuts)]
-
-    def node_batch(self, groups: Sequence[np.ndarray], input_size: int, moves: Sequence[tuple[int, bool]] | None = None
-                   ) -> tuple[torch.Tensor, StateLabels]:
-        """The per-state network's batch of tree nodes ``groups`` (``nodes``): inputs ``[B, 2, s, s]``,
-        one per node, and the labels of every child record in the world frame; with ``moves``, node
-        b's images and pushes are moved by the symmetry ``moves[b]`` (``labels.symmetry``)."""
-        xs, index, blends, ts, ws = [], [], [], [], []
-        col = self._columns
-        for b, group in enumerate(groups):
-            p = int(col["parent"][group[0]])
-            target, objects = self.target[p], self.objects[p]
-            turns, flip = moves[b] if moves is not None else (0, False)
-            if turns or flip:
-                target, objects = symmetry(target, turns, flip), symmetry(objects, turns, flip)
-            xs.append(state_input(target, objects, input_size))
-            for i in group:
-                push = PushGeometry(int(col["r0"][i]), int(col["c0"][i]), int(col["r1"][i]), int(col["c1"][i]))
-                g = symmetric_push(push, turns, flip)
-                tm, wm = world_label_maps(objects, g, float(col["label"][i]), int(col["visits"][i]))
-                index.append(b)
-                blends.append(g.degrees)
-                ts.append(tm)
-                ws.append(wm)
-        labels = StateLabels(torch.tensor(index), torch.tensor(blends, dtype=torch.float64),
-                             torch.from_numpy(np.stack(ts)), torch.from_numpy(np.stack(ws)))
-        return torch.from_numpy(np.stack(xs)), labels
-
-
-@dataclass(frozen=True)
-class StateLabels:
-    """The child records of a per-state batch. index: ``[R]`` the node (input) of each record;
-    degrees: ``[R]`` its push direction; target, weight: ``[R, 224, 224]`` world-frame label maps."""
-
-    index: torch.Tensor
-    degrees: torch.Tensor
-    target: torch.Tensor
-    weight: torch.Tensor
-
-    def to(self, device: torch.device) -> StateLabels:
-        """These labels on ``device``."""
-        return StateLabels(*(t.to(device) for t in (self.index, self.degrees, self.target, self.weight)))
-
-
-def state_loss(coarse: torch.Tensor, labels: StateLabels, beta: float) -> torch.Tensor:
-    """The weighted SmoothL1 of ``weighted_loss`` for a per-state network: each record's map is its
-    node's output ``[K, h, w]`` blended between the two direction channels nearest its push and
-    upsampled bilinearly to 224 x 224; summed over pixels, divided by the number of records. Equal
-    to the mean of every record's loss computed alone (``tests/test_ppn_state.py``)."""
-    k = coarse.shape[1]
-    u = torch.remainder(labels.degrees, 360.0) / (360.0 / k)
-    k0 = torch.floor(u).long() % k
-    a = (u - torch.floor(u)).to(coarse.dtype)[:, None, None]
-    rows = coarse[labels.index]
-    blend = (1 - a) * rows[torch.arange(len(k0)), k0] + a * rows[torch.arange(len(k0)), (k0 + 1) % k]
-    pred = nn.functional.interpolate(blend[:, None], size=labels.target.shape[-2:], mode="bilinear",
-                                     align_corners=False)[:, 0]
-    loss = nn.functional.smooth_l1_loss(pred, labels.target, reduction="none", beta=beta) * labels.weight
-    return loss.sum() / len(k0)
-
-
-def data_folders(data: str | Path | Sequence[str | Path]) -> list[Path]:
-    """``data`` as a list of dataset folders (one folder, or a list of them); ``DatasetError`` when
-    empty or when a folder is named twice (its records would count double)."""
-    folders = [Path(data)] if isinstance(data, str | Path) else [Path(f) for f in data]
-    if not folders:
-        raise DatasetError("no push dataset folder given")
-    resolved = [f.resolve() for f in folders]
-    if len(set(resolved)) < len(resolved):
-        raise DatasetError(f"{[str(f) for f in folders]}: a dataset folder is named twice")
-    return folders
-
-
-def weighted_loss(out: torch.Tensor, target: torch.Tensor, weight: torch.Tensor, beta: float) -> torch.Tensor:
-    """SmoothL1(out, target) * weight, summed over pixels, / batch size (docs/REFERENCE.md §10 "Loss")."""
-    return (nn.functional.smooth_l1_loss(out[:, 0], target, reduction="none", beta=beta) * weight).sum() / len(out)
-
-
-VALIDATION_KEYS = ("val_loss", "val_roots", "val_top1", "random_top1", "val_top3", "random_top3")
-"""The held-out columns of a PPN training's metrics (``validation_loss`` and ``agreement``)."""
-
-
-def random_hit_rate(n: int, best: int, k: int) -> float:
-    """Probability that a uniformly random ranking of ``n`` items puts one of ``best`` in its top ``k``."""
-    k = min(k, n)
-    return 1.0 - comb(n - best, k) / comb(n, k)
-
-
-@torch.no_grad()
-def agreement(model: nn.Module, data: PushData, rows: np.ndarray, ks: tuple[int, ...] = (1, 3)) -> dict:
-    """Top-k agreement of the PPN with MCTS on the search roots among ``rows`` (roots with >= 2
-    children), and the random baseline; see the module docstring."""
-    model.eval()
-    sub = data.records.iloc[rows]
-    sub = sub[sub["depth"] == 0]
-    hits = {k: [] for k in ks}
-    chance = {k: [] for k in ks}
-    for _, group in sub.groupby("root", sort=True):
-        if len(group) < 2:
-            continue
-        p = int(group["parent"].iloc[0])
-        pushes = [PushGeometry(int(r.r0), int(r.c0), int(r.r1), int(r.c1)) for r in group.itertuples()]
-        values = score_pushes(model, data.target[p], data.objects[p], pushes)
-        labels = group["label"].to_numpy()
-        best = labels >= labels.max() - 1e-6
-        order = np.argsort(-values, kind="stable")
-        for k in ks:
-            hits[k].append(bool(best[order[:k]].any()))
-            chance[k].append(random_hit_rate(len(labels), int(best.sum()), k))
-    out = {"val_roots": len(hits[ks[0]])}
-    for k in ks:
-        out[f"val_top{k}"] = float(np.mean(hits[k])) if hits[k] else float("nan")
-        out[f"random_top{k}"] = float(np.mean(chance[k])) if chance[k] else float("nan")
-    return out
-
-
-@torch.no_grad()
-def validation_loss(model: nn.Module, data: PushData, rows: np.ndarray, beta: float, batch_size: int = 32) -> float:
-    model.eval()
-    device = next(model.parameters()).device
-    total = 0.0
-    if model.frame == "state":
-        groups = data.nodes(rows)
-        for b in range(0, len(groups), 4):
-            x, labels = data.node_batch(groups[b:b + 4], model.input_size)
-            total += float(state_loss(model(x.to(device)), labels.to(device), beta)) * len(labels.index)
-        return total / max(len(rows), 1)
-    for b in range(0, len(rows), batch_size):
-        x, t, w = (v.to(device) for v in data.batch(rows[b:b + batch_size], model.input_size))
-        total += float(weighted_loss(model(x), t, w, beta)) * len(x)
-    return total / max(len(rows), 1)
 
 
 def _epoch(model: nn.Module, data: PushData, rows: np.ndarray, cfg: PPNTrainConfig,
@@ -384,4 +159,4 @@ def train(data: str | Path | Sequence[str | Path] | PushData, out: str | Path, c
     return history[-1] if history else {}
 
 
-__all__ = ["PPNTrainConfig", "PushData", "agreement", "data_folders", "random_hit_rate", "train", "weighted_loss"]
+__all__ = ["PPNTrainConfig", "train"]
