@@ -23,8 +23,8 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig
 
-from more.evaluation.trials import RunLog, TrialPlan, evaluate, record_mode
-from pipelines.compose import case_suite, fanout, run_stamp, trial_setup
+from more.evaluation.trials import evaluate
+from pipelines.compose import fanout, summary_line, trial_run
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -32,17 +32,13 @@ log = logging.getLogger(__name__)
 
 @hydra.main(config_path=CONF, config_name="evaluate", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    cases = case_suite(cfg.cases, int(cfg.limit))
-    setup = trial_setup(cfg)
-    plan = TrialPlan(int(cfg.trials), int(cfg.seed), record_mode(cfg.record))
+    cases, setup, plan, run_log = trial_run(cfg)
     try:
-        episodes = evaluate(cases, setup, plan, RunLog(Path(cfg.out), run_stamp(cfg, cases), bool(cfg.resume)),
-                            fanout(cfg), cfg.viewer)
+        episodes = evaluate(cases, setup, plan, run_log, fanout(cfg), cfg.viewer)
     finally:
         if hasattr(setup.planner, "close"):  # planner.workers > 1: its planning processes
             setup.planner.close()
-    summary = (Path(cfg.out) / "summary.csv").read_text()
-    log.info("%d trials on %d cases -> %s\n%s", len(episodes), episodes["case"].nunique(), cfg.out, summary.rstrip())
+    log.info(summary_line(cfg.out, episodes))
 
 
 if __name__ == "__main__":

@@ -20,9 +20,8 @@ import hydra
 from hydra.utils import instantiate
 from omegaconf import DictConfig
 
-from more.evaluation.trials import RunLog, TrialPlan, record_mode
 from more.robot.evaluation import evaluate_robot
-from pipelines.compose import case_suite, run_stamp, trial_setup
+from pipelines.compose import summary_line, trial_run
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)
@@ -30,17 +29,13 @@ log = logging.getLogger(__name__)
 
 @hydra.main(config_path=CONF, config_name="real_eval", version_base="1.3")
 def main(cfg: DictConfig) -> None:
-    cases = case_suite(cfg.cases, int(cfg.limit))
-    setup = trial_setup(cfg)
+    cases, setup, plan, run_log = trial_run(cfg, extra=("robot", "perception"))
     robot = instantiate(cfg.robot, _convert_="all")
-    plan = TrialPlan(int(cfg.trials), int(cfg.seed), record_mode(cfg.record))
-    log = RunLog(Path(cfg.out), run_stamp(cfg, cases, extra=("robot", "perception")), bool(cfg.resume))
     try:
-        episodes = evaluate_robot(cases, setup, robot, plan, log, instantiate(cfg.perception, _convert_="all"))
+        episodes = evaluate_robot(cases, setup, robot, plan, run_log, instantiate(cfg.perception, _convert_="all"))
     finally:
         robot.close()
-    summary = (Path(cfg.out) / "summary.csv").read_text()
-    log.info("%d trials on %d cases -> %s\n%s", len(episodes), episodes["case"].nunique(), cfg.out, summary.rstrip())
+    log.info(summary_line(cfg.out, episodes))
 
 
 if __name__ == "__main__":

@@ -30,41 +30,46 @@ from more.world.observation import Observation
 
 @dataclass(frozen=True)
 class TrainConfig:
-    """Attributes: model / model_kwargs: ``more.learning.gpn.net.build_gpn`` arguments; epochs, batch_size;
-    optimizer ``adam`` or ``sgd`` (the reference: SGD lr 5e-5, momentum 0.9, weight decay 2e-5 over
-    20,000 online iterations -- far too slow from scratch on a CPU in minutes, so Adam is the
-    default); lr, weight_decay, momentum; cosine annealing of the lr to ``lr_min`` over the epochs;
-    val_every: every k-th scene is held out; augment: random 90-degree rotations and flips with the
-    orientation index remapped; beta: SmoothL1 beta; seed; threads: torch CPU threads (0 = default);
-    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda``; the checkpoints load on any device;
-    unchecked_weight: weight factor of the labels whose grasp the evaluator's post-checks would zero
+    """The grasp network's training. The reference trains with SGD (lr 5e-5, momentum 0.9, weight
+    decay 2e-5) over 20,000 online iterations, far too slow from scratch on a CPU in minutes, so Adam
+    is the default. Training runs in channels_last (27 % faster here); with torch 2.13's oneDNN a
+    GPNFast narrower than width 12 crashes in that layout's backward pass, so keep width >= 12."""
+
+    model: str = "gpn_fast"
+    """``more.learning.gpn.net.build_gpn``'s name of the network."""
+    model_kwargs: dict | None = None
+    """``build_gpn``'s other arguments (width, ...)."""
+    epochs: int = 30
+    batch_size: int = 8
+    optimizer: str = "adam"
+    """``adam`` or ``sgd`` (the reference's, with ``momentum`` and ``weight_decay``)."""
+    lr: float = 1e-3
+    lr_min: float = 1e-5
+    """Cosine annealing of the lr from ``lr`` to this over the epochs."""
+    weight_decay: float = 2e-5
+    momentum: float = 0.9
+    val_every: int = 7
+    """Every k-th scene is held out."""
+    augment: bool = True
+    """Random 90-degree rotations and flips, the orientation index remapped."""
+    beta: float = 1.0
+    """SmoothL1 beta."""
+    seed: int = 0
+    threads: int = 0
+    """Torch CPU threads (0: torch's default)."""
+    device: str = "auto"
+    """``auto`` (CUDA when present), ``cpu`` or ``cuda``; the checkpoints load on any device."""
+    unchecked_weight: float = 0.0
+    """Weight factor of the labels whose grasp the evaluator's post-checks would zero
     (``AnalyticGrasp.post_checks``, as ``GPNGrasp`` applies them), in training and in the held-out
     metrics; 0 drops them, 1 keeps every label as it was collected. Below 1 the network is asked
     mostly what it is asked in use: whether a grasp with free finger footprints succeeds. Trained on
     every label alike, it also learns that grasps near other blocks fail, and that blurs into the
-    narrow free gaps a push opens. Training runs in channels_last (27 % faster here); with torch
-    2.13's oneDNN a GPNFast narrower than width 12 crashes in that layout's backward pass, so keep width >= 12.
-    validate_epochs: the held-out metrics after every k-th epoch and always after the last (0: only
-    after the last; the other rows leave them empty). Validation does not touch the weights: a run
-    trains the same network whatever k is."""
-
-    model: str = "gpn_fast"
-    model_kwargs: dict | None = None
-    epochs: int = 30
-    batch_size: int = 8
-    optimizer: str = "adam"
-    lr: float = 1e-3
-    lr_min: float = 1e-5
-    weight_decay: float = 2e-5
-    momentum: float = 0.9
-    val_every: int = 7
-    augment: bool = True
-    beta: float = 1.0
-    seed: int = 0
-    threads: int = 0
-    device: str = "auto"
-    unchecked_weight: float = 0.0
+    narrow free gaps a push opens."""
     validate_epochs: int = 1
+    """The held-out metrics after every k-th epoch and always after the last (0: only after the
+    last; the other rows leave them empty). Validation does not touch the weights: a run trains the
+    same network whatever k is."""
 
 
 VALIDATION_KEYS = ("val_loss", "val_auc", "val_precision_08", "val_above_08", "val_executed")

@@ -42,44 +42,51 @@ from more.learning.ppn.net import build_ppn
 
 @dataclass(frozen=True)
 class PPNTrainConfig:
-    """Attributes: model / model_kwargs: ``more.learning.ppn.net.build_ppn`` arguments; epochs, batch_size, lr,
-    lr_min (cosine annealing, T_max = epochs, stepped per epoch); optimizer ``adam`` (default) or
-    ``sgd`` (the reference's, with momentum and weight_decay); beta: SmoothL1 beta; init: a
-    ``model.pt`` to start from (stage 2: stage 1's); val_every: every k-th arrangement (sorted by name)
-    is held out; data_ratio: keep every round(1 / ratio)-th training arrangement (the ablation's
-    fractions; held-out ones are never dropped); mirror: flip half of the training records across
-    the push axis (not in the reference: the six shapes are mirror-symmetric and the physics is
-    isotropic, so a mirrored scene is a valid scene with the same return); seed; threads: torch CPU
-    threads (0 = default);
-    channels_last: train in that memory format (~1.5x faster here). With torch 2.13's oneDNN some
-    narrow channels_last nets crash (SIGSEGV) in the backward pass of odd-sized batches (measured:
-    the old rotated-input CPU net at width 12 and input 160; width 16 ran every size tried, 1-9,
-    27, 28); set it False if a custom model dies that way;
-    device: ``auto`` (CUDA when present), ``cpu`` or ``cuda`` (``resolve_device``); the checkpoints
-    are loadable on any device; validate_epochs: the held-out metrics after every k-th epoch and
-    always after the last (0: only after the last; the other rows leave them empty). Validation
-    does not touch the weights: a run trains the same network whatever k is."""
+    """One stage of the push network's training (cosine annealing, T_max = epochs, stepped per epoch)."""
 
     model: str = "ppn_state"
+    """``more.learning.ppn.net.build_ppn``'s name of the network."""
     model_kwargs: dict | None = None
+    """``build_ppn``'s other arguments (width, input_size, ...)."""
     epochs: int = 8
     batch_size: int = 8
+    """Records per batch of a push-frame network (a per-state one batches ``node_batch`` nodes)."""
     lr: float = 1e-4
     lr_min: float = 1e-8
     optimizer: str = "adam"
+    """``adam`` or ``sgd`` (the reference's, with ``momentum`` and ``weight_decay``)."""
     momentum: float = 0.9
     weight_decay: float = 2e-5
     beta: float = 0.8
+    """SmoothL1 beta."""
     init: str | None = None
+    """A ``model.pt`` to start from (stage 2: stage 1's)."""
     val_every: int = 4
+    """Every k-th arrangement (sorted by name) is held out."""
     data_ratio: float = 1.0
+    """Keep every round(1 / ratio)-th training arrangement (the ablation's fractions; held-out ones
+    are never dropped)."""
     mirror: bool = True
+    """Flip half of the training records across the push axis (a per-state network: a random one of
+    the eight symmetries per node). Not in the reference: the six shapes are mirror-symmetric and
+    the physics is isotropic, so a mirrored scene is a valid scene with the same return."""
     node_batch: int = 4
+    """Tree nodes per batch of a per-state network."""
     seed: int = 0
     threads: int = 0
+    """Torch CPU threads (0: torch's default)."""
     channels_last: bool = True
+    """Train in that memory format (~1.5x faster here). With torch 2.13's oneDNN some narrow
+    channels_last nets crash (SIGSEGV) in the backward pass of odd-sized batches (measured: the old
+    rotated-input CPU net at width 12 and input 160; width 16 ran every size tried, 1-9, 27, 28);
+    set it False if a custom model dies that way."""
     device: str = "auto"
+    """``auto`` (CUDA when present), ``cpu`` or ``cuda`` (``resolve_device``); the checkpoints are
+    loadable on any device."""
     validate_epochs: int = 1
+    """The held-out metrics after every k-th epoch and always after the last (0: only after the
+    last; the other rows leave them empty). Validation does not touch the weights: a run trains the
+    same network whatever k is."""
 
 
 def _epoch(model: nn.Module, data: PushData, rows: np.ndarray, cfg: PPNTrainConfig,
