@@ -111,18 +111,15 @@ def must_reach(suite_dir: Path, cap: int | None = None) -> list[tuple[str, bool 
                 f"{per['completion'].mean():.1%} completion over {len(per)} cases x {int(per['trials'].max())}; "
                 f"unsolved: {_cases(unsolved_cases(episodes))}")
 
-    if mcts50 and more10:
-        out.append(paired(more10, "MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors; "
-                          "every case counted, at least MCTS-50's completion)", 2.0))
-        out.append(ratio(more10, 0.3))
-    if more10:
-        out.append(complete(more10))
-    if mcts50 and more50:
-        out.append(paired(more50, "MORE-50 no more actions than MCTS-50 (every case counted, at least MCTS-50's "
-                          "completion)", 0.0))
-        out.append(ratio(more50, 0.5))
-    if more50:
-        out.append(complete(more50))
+    claims = [(more10, "MORE-10 needs no more actions than MCTS-50 (within 2 paired standard errors; every case "
+                       "counted, at least MCTS-50's completion)", 2.0, 0.3),
+              (more50, "MORE-50 no more actions than MCTS-50 (every case counted, at least MCTS-50's completion)",
+               0.0, 0.5)]
+    for run, claim, se_factor, most in claims:
+        if run and mcts50:
+            out += [paired(run, claim, se_factor), ratio(run, most)]
+        if run:
+            out.append(complete(run))
     ppn = pick(runs, "ppn")
     if ppn:
         s = ppn.summary()

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 from pathlib import Path
 
 import cv2
@@ -287,13 +286,38 @@ def test_accept_filter_retries_then_gives_up() -> None:
         arrangements.generate_cluttered(np.random.default_rng(0), 4, accept=lambda c: False, max_tries=3)
 
 
-def test_ten_object_case_is_fast() -> None:
+def test_a_ten_object_case_measures_only_near_blocks_exactly(monkeypatch) -> None:
+    """What keeps generation cheap: a clearance query computes the exact polygon distance to the
+    blocks whose bounding circles come within ``_NEAR`` of the candidate, and only to those (the
+    far ones are bounded by their circles); a ten-object cluster always has far pairs (blocks on
+    opposite sides of the target), so some exact work is saved."""
+    real_clearance, real_soup = arrangements._clearance, arrangements.soup
+    soups: list[list[tuple[float, float]]] = []
+    queries: list[tuple[set, set]] = []  # (centres measured exactly, centres within _NEAR by their circles)
+
+    def soup(parts, centres):
+        soups.append([tuple(c) for c in centres])
+        return real_soup(parts, centres)
+
+    def clearance(cand, placed):
+        near = {(p.x, p.y) for p in placed if math.hypot(cand.x - p.x, cand.y - p.y)
+                - footprints.RADIUS[cand.shape] - footprints.RADIUS[p.shape] < arrangements._NEAR}
+        soups.clear()
+        value = real_clearance(cand, placed)
+        exact = set(soups[0]) if soups else set()  # the placed blocks' soup comes first, then the candidate's
+        assert (cand.x, cand.y) not in exact
+        queries.append((exact, near))
+        seen.append(len(placed))
+        return value
+
+    seen: list[int] = []
+    monkeypatch.setattr(arrangements, "soup", soup)
+    monkeypatch.setattr(arrangements, "_clearance", clearance)
     rng = np.random.default_rng(0)
-    start = time.perf_counter()
-    for _ in range(5):
-        arrangements.generate_adversarial(rng, 10)
-    # target is well under 50 ms each; the bound is loose because the test machine is shared
-    assert (time.perf_counter() - start) / 5 < 0.25
+    for _ in range(3):
+        assert len(arrangements.generate_adversarial(rng, 10).objects) == 10
+    assert queries and all(exact == near for exact, near in queries), "exactly the near blocks, every query"
+    assert sum(len(exact) for exact, _ in queries) < sum(seen), "far blocks are never measured exactly"
 
 
 BLUE_RGB = "0.3058823529411765 0.4745098039215686 0.6549019607843137"

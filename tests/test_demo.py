@@ -5,12 +5,16 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+import yaml
 from hydra import compose, initialize_config_dir
 from hydra.utils import instantiate
+from omegaconf import OmegaConf
 
 from more.viz import rerun_cli_env, rerun_executable
 from more.world.config import SimConfig
@@ -38,9 +42,41 @@ def test_config_composes_into_the_library_objects():
     assert instantiate(cfg.grasp.execution).config.centre_radius == 2.0
     assert cfg.grasp.planning == cfg.grasp.execution
     assert instantiate(cfg.planner).search.budget == 4 and instantiate(cfg.episode).max_actions == 2
-    # the defaults: the profile's (the demo@* stages'), written where no DVC stage writes
-    assert default.planner.budget == default.demo.budget == 10 and default.grasp.execution._target_.endswith("GPNGrasp")
+    # the defaults: the profile's (the demo@* stages', test_a_hand_run_demo_composes_what_its_stage_runs),
+    # written where no DVC stage writes
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    assert default.planner.budget == default.demo.budget == params["demo"]["budget"]
     assert default.out == "runs/manual/demo/mcts" and default.record is True
+
+
+def demo_stages() -> dict[str, list[str]]:
+    """The demo@* stages' commands as DVC renders dvc.yaml with params.yaml (the default profile)."""
+    from dvc.repo import Repo  # noqa: PLC0415
+
+    with Repo(str(ROOT)) as repo:
+        return {s.addressing: s.cmd if isinstance(s.cmd, list) else [s.cmd] for s in repo.index.stages
+                if s.addressing.startswith("demo@")}
+
+
+@pytest.mark.parametrize("planner", ["mcts", "more"])
+def test_a_hand_run_demo_composes_what_its_stage_runs(planner):
+    """`python -m pipelines.demo planner=<p>` by hand composes the demo@<p> stage's settings (its
+    evaluators, episode rules, budget, seed, device: params.yaml's), all but where it writes."""
+    (cmd,) = demo_stages()[f"demo@{planner}"]
+    argv = shlex.split(cmd)
+    assert argv[:3] == ["python", "-m", "pipelines.demo"]
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    for role in ("execution", "planning"):  # the stage names params' evaluators
+        assert f"grasp@grasp.{role}={params['grasp'][role]}" in argv[3:], argv
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        stage = OmegaConf.to_container(compose("demo", overrides=argv[3:]), resolve=True)
+        hand = OmegaConf.to_container(compose("demo", overrides=[f"planner={planner}"]), resolve=True)
+        named = {role: OmegaConf.to_container(compose("demo", overrides=[f"grasp@grasp.{role}={name}"]).grasp[role],
+                                              resolve=True) for role, name in params["grasp"].items()}
+    assert (stage["out"], hand["out"]) == (f"runs/demo/{planner}", f"runs/manual/demo/{planner}")
+    assert {**hand, "out": None} == {**stage, "out": None}
+    assert hand["grasp"] == named and hand["planner"]["name"] == planner
+    assert hand["episode"]["max_actions"] == params["episode"]["max_actions"]
 
 
 def run_demo(out: Path, *overrides: str) -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from more.evaluation.episode import EpisodeConfig, run_episode
+from more.evaluation.episode import EpisodeConfig, Trial, TrialSetup, run_episode
 from more.planning.model import PlanningModel, reward
 from more.planning.planners import TreePlanner
 from more.search import SearchConfig, SearchResult, SearchStats
@@ -13,6 +13,7 @@ from more.search.types import Node, Step
 from more.world import AnalyticGrasp
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
+from more.world.config import SimConfig
 from more.world.pushes import Push
 from more.world.suites import generated_suite
 from more.world.world import Snapshot, World
@@ -29,6 +30,11 @@ def obj(shape, x, y, rgb=GREY):
 # side does not help a push (nothing can start inside the +x cube); pushing the +x cube sideways does.
 ONE_WAY = Case((obj("cube", 0.5, 0.0, BLUE), obj("cube", 0.5, 0.0475), obj("cube", 0.5, -0.0475),
                 obj("cube", 0.5475, 0.0)), name="one-way")
+
+
+def setup(planner, grasp=None, episode: EpisodeConfig | None = None) -> TrialSetup:
+    """The trial setup of these tests: the default worlds (the ``worlds`` fixture's) and the analytic grasp."""
+    return TrialSetup(planner, SimConfig(), grasp or AnalyticGrasp(), episode=episode or EpisodeConfig())
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +55,7 @@ def test_mcts10_frees_a_boxed_in_target(worlds):
     grasp = AnalyticGrasp()
     execution.load(ONE_WAY)
     assert grasp.evaluate(execution.observe()).score <= 0.8, "the start state must need a push"
-    ep = run_episode(ONE_WAY, 0, 7, TreePlanner(budget=10), execution, planning, grasp)
+    ep = run_episode(setup(TreePlanner(budget=10), grasp), Trial(ONE_WAY, 0, 7), execution, planning)
     assert ep.completed == 1 and ep.num_actions <= 3 and ep.num_pushes >= 1
     assert ep.grasp_successes == 1 and ep.reason == "grasped"
     first = ep.actions.split(";")[0].split()
@@ -65,9 +71,10 @@ def test_same_seed_same_actions(worlds):
     grasp = AnalyticGrasp()
     case = generated_suite(2, 1, "adversarial", execution, grasp)[0]
     planner = TreePlanner(budget=5, search=SearchConfig(early_stop=False))
-    a = run_episode(case, 0, 11, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
-    b = run_episode(case, 0, 11, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
-    c = run_episode(case, 0, 12, planner, execution, planning, grasp, EpisodeConfig(max_actions=3))
+    played = setup(planner, grasp, EpisodeConfig(max_actions=3))
+    a = run_episode(played, Trial(case, 0, 11), execution, planning)
+    b = run_episode(played, Trial(case, 0, 11), execution, planning)
+    c = run_episode(played, Trial(case, 0, 12), execution, planning)
     assert a.actions == b.actions and a.simulations == b.simulations and a.actions
     assert c.actions != a.actions or c.simulations != a.simulations
 
@@ -89,8 +96,15 @@ def test_a_block_already_off_the_table_leaves_the_other_pushes_valid(worlds):
     model = PlanningModel(planning, AnalyticGrasp(), np.random.default_rng(0))
     root = model.root(Snapshot(state))
     assert planning.outside() == (4,)
-    valid = [model.step(root.state, a).valid for a in model.actions(root.state)]
-    assert sum(valid) >= len(valid) // 2, f"{sum(valid)} of {len(valid)} pushes valid"
+    pushes = model.actions(root.state)
+    # every block on the table can be pushed (each of the four has an open outer side, the target its -x
+    # side): at least one candidate aimed at each, none at the block off the workspace, which no camera sees
+    on_table = set(np.unique(root.state.observation.seg).tolist()) - {0}
+    assert len(on_table) == 4 and {p.label for p in pushes} == on_table and len(pushes) >= 4, pushes
+    # the cluster sits at the centre, 10 cm pushes keep every block on the table: each one is valid, the
+    # block already off it notwithstanding
+    steps = {p: model.step(root.state, p) for p in pushes}
+    assert all(step.valid for step in steps.values()), {p: step.fault for p, step in steps.items() if not step.valid}
 
 
 class ShoveFirst:
@@ -115,7 +129,7 @@ def test_the_search_goes_on_after_a_block_left_the_table(worlds, workers):
     case = Case(ONE_WAY.objects + (obj("cube", 0.35, -0.19),), name="one-way-edge")
     search = TreePlanner(budget=10, workers=workers)
     try:
-        ep = run_episode(case, 0, 7, ShoveFirst(4, search), execution, planning, AnalyticGrasp())
+        ep = run_episode(setup(ShoveFirst(4, search)), Trial(case, 0, 7), execution, planning)
     finally:
         search.close()
     assert 4 in execution.outside(), "the first push must send the edge cube off the table"
@@ -138,7 +152,7 @@ def test_target_pushed_out_of_the_workspace_fails_the_trial(worlds):
     execution, planning = worlds
     case = Case((obj("cube", 0.5, -0.19, BLUE), obj("cube", 0.5, -0.115), obj("cube", 0.455, -0.19),
                  obj("cube", 0.545, -0.19)), name="edge")
-    ep = run_episode(case, 0, 0, ShoveOut(), execution, planning, AnalyticGrasp())
+    ep = run_episode(setup(ShoveOut()), Trial(case, 0, 0), execution, planning)
     assert ep.completed == 0 and ep.reason == "target_lost" and ep.num_pushes >= 1
 
 
@@ -146,5 +160,6 @@ def test_action_cap_ends_the_trial(worlds):
     execution, planning = worlds
     grasp = AnalyticGrasp()
     case = generated_suite(4, 1, "adversarial", execution, grasp)[0]
-    ep = run_episode(case, 0, 0, TreePlanner(budget=1), execution, planning, grasp, EpisodeConfig(max_actions=1))
+    ep = run_episode(setup(TreePlanner(budget=1), grasp, EpisodeConfig(max_actions=1)), Trial(case, 0, 0), execution,
+                     planning)
     assert ep.num_actions == 1 and ep.completed == 0 and ep.reason == "action_cap"

@@ -115,20 +115,36 @@ def test_corrupt_or_foreign_checkpoints_are_named(data, tmp_path):
         train(data, tmp_path, cfg(epochs=1, lr=1e-4), progress=False)
 
 
-def test_gpn_evaluator_runs_an_episode(data, tmp_path, world):
-    from more.evaluation.episode import EpisodeConfig, run_episode
+def play(case, grasp, world):
+    """One trial of ``case`` executed with ``grasp`` in ``world``, planned by MCTS-2 with the analytic
+    evaluator, at most 2 actions: this file's one call of the episode runner."""
+    from more.evaluation.episode import EpisodeConfig, Trial, TrialSetup, run_episode
     from more.planning.planners import TreePlanner
     from more.world import AnalyticGrasp
-    from more.world.blocks import PALETTE
-    from more.world.cases import Case, CaseObject
+    from more.world.config import SimConfig
     from more.world.world import World
 
-    train(data, tmp_path, cfg(epochs=2), progress=False)
-    case = Case((CaseObject("cube", tuple(c / 255 for c in PALETTE[0]), (0.5, 0.0, 0.0235), (0, 0, 0)),))
     with World() as planning:
-        ep = run_episode(case, 0, 0, TreePlanner(budget=2), world, planning, GPNGrasp(str(tmp_path)),
-                         EpisodeConfig(max_actions=2), planning_grasp=AnalyticGrasp())
-    assert ep.num_actions >= 1 and ep.reason in ("grasped", "action_cap", "no_push")
+        setup = TrialSetup(TreePlanner(budget=2), SimConfig(), grasp, AnalyticGrasp(), EpisodeConfig(max_actions=2))
+        return run_episode(setup, Trial(case, 0, 0), world, planning)
+
+
+def test_gpn_evaluator_grasps_a_free_standing_target_at_the_first_action(data, tmp_path, world):
+    """A cube alone on the table: nothing in the way of the fingers. The trained GPN calls it graspable,
+    so the episode's first action is the GPN's own best grasp (not the planning evaluator's), which
+    retrieves the cube: one action, grasped."""
+    from more.world.blocks import PALETTE
+    from more.world.cases import Case, CaseObject
+
+    train(data, tmp_path, cfg(epochs=2), progress=False)
+    gpn = GPNGrasp(str(tmp_path))
+    case = Case((CaseObject("cube", tuple(c / 255 for c in PALETTE[0]), (0.5, 0.0, 0.0235), (0, 0, 0)),))
+    world.load(case)
+    best = gpn.evaluate(world.observe())
+    assert best.score > 0.8, f"the trained GPN does not call a free-standing cube graspable: {best}"
+    ep = play(case, gpn, world)
+    assert (ep.reason, ep.completed, ep.num_actions, ep.grasp_attempts, ep.num_pushes) == ("grasped", 1, 1, 1, 0), ep
+    assert ep.actions == f"g {best.row} {best.col} {best.angle_index}"
 
 
 def test_held_out_evaluation_compares_evaluators(data, tmp_path, world):

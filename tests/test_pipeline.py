@@ -430,6 +430,7 @@ def tiny(tmp_path_factory) -> Tiny:
     return run
 
 
+@pytest.mark.e2e
 def test_tiny_profile_runs_the_whole_pipeline(tiny, tmp_path):
     project = tiny.project
     assert yaml.safe_load((project / "params.yaml").read_text())["profile_name"] == "tiny"
@@ -442,7 +443,8 @@ def test_tiny_profile_runs_the_whole_pipeline(tiny, tmp_path):
     assert "`gpn_checked` executes a grasp" in report and "`gpn_checked` decides a search's terminal states" in report
     table3 = (out / "table3.md").read_text()  # the robot stage fed Table III
     assert "| ours | MORE-10 |" in table3 and "| ours | PPN |" in table3 and "| paper | MCTS-10 | 3.67" in table3
-    assert "MORE-10 completes all cases" in report
+    judged = check_verdicts(report, project / "runs")  # each claim's verdict, recomputed from the runs
+    assert "MORE-10 completes all cases" in judged and "PPN fastest" in judged, judged
     round1 = project / "runs" / "lifelong" / "round-1"  # the lifelong round: data, fine-tuned PPN, evaluation
     assert len(list((round1 / "data").glob("train-004-s*"))) == 2 and (round1 / "ppn" / "model.pt").is_file()
     assert len(pd.read_csv(round1 / "eval" / "episodes.csv")) == 1
@@ -463,6 +465,7 @@ def test_tiny_profile_runs_the_whole_pipeline(tiny, tmp_path):
     assert undeclared(project) == [], "files the stages wrote that no stage declares"
 
 
+@pytest.mark.e2e
 def test_tiny_evaluations_play_the_default_profiles_gpn_checked_pair(tiny):
     """CI plays what the report plays: every evaluation of the main rows, the robot stage, the data and
     depth ablations, the lifelong round and the demos executed and planned with the trained GPN
@@ -563,6 +566,7 @@ def test_every_readme_command_is_run_by_the_tiny_test_or_skipped_for_a_reason():
         f"gone from it: {sorted((set(README_RUN) | set(README_SKIP)) - commands)}")
 
 
+@pytest.mark.e2e
 def test_every_readme_command_runs_on_the_tiny_profile_and_leaves_dvc_status_clean(tiny, tmp_path):
     """After the tiny pipeline: each README command (hand runs into runs/manual/, the live ones streaming
     to a headless rerun server) succeeds, and `dvc status` stays clean: no hand run writes into a stage's
@@ -603,3 +607,127 @@ def undeclared(project: Path) -> list[str]:
                   if f.is_file() and ".hydra-run" not in f.parts
                   and f.parts[len(project.parts) + 1] not in ("cases", "manual")
                   and not any(f == d or d in f.parents for d in declared))
+
+
+# The claims' verdicts (reports/tables.py: must_reach, real_checks; "met" in REPORT.md's claim tables):
+# parsed from the report and judged again here, from the runs' episodes.csv and perception.csv, by
+# the rule each claim states. Claims judged elsewhere (the paired comparisons: tests/test_report.py)
+# are left to those tests.
+YES, NO = "yes", "**no**"
+
+
+def claim_verdicts(report: str) -> dict[str, str]:
+    """Every row of the report's claim tables (a header ``| target ... | met | ours |``): claim -> met."""
+    out: dict[str, str] = {}
+    in_table = False
+    for line in report.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else None
+        if cells is None:
+            in_table = False
+        elif len(cells) == 3 and cells[1] == "met":
+            in_table = True
+        elif in_table and not set(cells[0]) <= set("-: "):
+            assert cells[0] not in out, f"claim {cells[0]!r} judged twice"
+            out[cells[0]] = cells[1]
+    return out
+
+
+def _case_seconds(episodes: pd.DataFrame) -> float:
+    """A run's time: the mean over cases of the mean seconds of a case's trials."""
+    return float(episodes.groupby("case")["total_s"].mean().mean())
+
+
+def expected_verdicts(runs: Path, suite: str = "hard") -> dict[str, str]:
+    """The verdict each claim must get, judged from the files under ``runs`` (``evaluate/<suite>/<planner>-
+    <budget>/episodes.csv``, ``real_eval/more-10/``): completion claims (every trial of the run
+    completed), time claims (ratios of mean seconds per case), the PPN fastest of the suite's runs, and
+    the robot stage's median pose errors."""
+    def verdict(met: bool) -> str:
+        return YES if met else NO
+
+    found = {f.parent.name: pd.read_csv(f) for f in sorted((runs / "evaluate" / suite).glob("*-*/episodes.csv"))}
+    label = {name: "PPN" if name.startswith("ppn-") else name.upper() for name in found}
+    out = {}
+    for name, episodes in found.items():
+        if name in ("more-10", "more-50"):
+            out[f"{label[name]} completes every case (100 %)"] = verdict(bool((episodes["completed"] == 1).all()))
+    for name, most in (("more-10", 0.3), ("more-50", 0.5)):
+        if name in found and "mcts-50" in found:
+            ratio = _case_seconds(found[name]) / _case_seconds(found["mcts-50"])
+            out[f"{label[name]} time <= {most} x MCTS-50"] = verdict(ratio <= most)
+    ppn = [n for n in found if n.startswith("ppn-")]
+    if ppn:
+        times = {n: _case_seconds(e) for n, e in found.items()}
+        out["PPN fastest"] = verdict(min(times, key=times.__getitem__) == ppn[0])
+    real = runs / "real_eval" / "more-10"
+    if (real / "episodes.csv").is_file():
+        out["MORE-10 completes all cases"] = verdict(bool((pd.read_csv(real / "episodes.csv")["completed"] == 1).all()))
+    frames = [pd.read_csv(f) for f in sorted((runs / "real_eval").glob("*/perception.csv"))]
+    if frames:
+        rows = pd.concat(frames)
+        matched = rows[(rows["object"] >= 0) & rows["position_error_mm"].notna()]
+        met = matched["position_error_mm"].median() <= 5 and matched["yaw_error_deg"].dropna().median() <= 5
+        out["pose error median <= 5 mm / 5 deg"] = verdict(bool(met))
+    return out
+
+
+def check_verdicts(report: str, runs: Path) -> dict[str, str]:
+    """Assert that every claim ``expected_verdicts`` judges is in the report with that verdict, and that
+    no claim of the report is left unjudged (``-``) while its runs are there; returns the verdicts."""
+    got, want = claim_verdicts(report), expected_verdicts(runs)
+    wrong = {claim: (got.get(claim, "<missing>"), verdict) for claim, verdict in want.items()
+             if got.get(claim) != verdict}
+    assert not wrong, f"claim: (the report's verdict, the runs') {wrong}"
+    assert all(v in (YES, NO, "-") for v in got.values()), got
+    return got
+
+
+def _planted_runs(root: Path, solved: bool) -> Path:
+    """Runs whose verdicts are known: with ``solved``, every planner completes every trial, the PPN is
+    the fastest, MORE-10 takes 0.2 x MCTS-50's time and perception errs 2 mm / 1 deg; otherwise MORE-10
+    fails case B (in simulation and on the robot stage), takes 0.6 x MCTS-50's time, the PPN is the
+    slowest and perception errs 7 mm."""
+    def write(folder: Path, planner: str, budget: int, rows: list[tuple[str, int, float]]) -> None:
+        folder.mkdir(parents=True)
+        pd.DataFrame([dict(case=case, trial=0, seed=0, planner=planner, budget=budget, completed=done,
+                           num_actions=3 if done else 5, num_pushes=2 if done else 5, grasp_attempts=1 if done else 0,
+                           grasp_successes=done, plan_s=0.9 * secs, exec_s=0.1 * secs, total_s=secs)
+                      for case, done, secs in rows]).to_csv(folder / "episodes.csv", index=False)
+
+    hard = root / "evaluate" / "hard"
+    write(hard / "mcts-50", "mcts", 50, [("A", 1, 10.0), ("B", 1, 10.0)])
+    write(hard / "more-10", "more", 10, [("A", 1, 2.0), ("B", int(solved), 2.0 if solved else 10.0)])
+    write(hard / "more-50", "more", 50, [("A", 1, 4.0), ("B", 1, 4.0)])
+    write(hard / "ppn-0", "ppn", 0, [("A", 1, 0.5 if solved else 20.0), ("B", 1, 0.5 if solved else 20.0)])
+    (root / "evaluate" / "simple").mkdir()
+    write(root / "real_eval" / "more-10", "more", 10, [("A", 1, 2.0), ("B", int(solved), 2.0)])
+    error = 2.0 if solved else 7.0
+    pd.DataFrame([dict(case=c, trial=0, seed=0, step=s, object=k, shape_true="cube", shape_est="cube",
+                       position_error_mm=error, yaw_error_deg=1.0, fit=1.0, detected=2, on_table=2)
+                  for c in "AB" for s in range(2) for k in range(2)]).to_csv(
+        root / "real_eval" / "more-10" / "perception.csv", index=False)
+    return root
+
+
+@pytest.mark.parametrize("solved", [True, False])
+def test_claim_verdicts_are_parsed_from_the_report_and_judged_again(tmp_path, solved):
+    """The report of planted runs: each claim's verdict as the planted numbers make it, and the same as
+    ``check_verdicts`` (what the tiny pipeline test applies to its report) judges from the runs."""
+    from reports.build import build  # noqa: PLC0415
+
+    runs = _planted_runs(tmp_path / "runs", solved)
+    none = tmp_path / "none"
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("report", overrides=[f"evaluate={runs / 'evaluate'}", f"real_eval={runs / 'real_eval'}",
+                                           f"out={tmp_path / 'out'}", f"ablation={none}.csv", f"ablate={none}",
+                                           f"ppn={none}", f"push_data={none}", f"params={none}.yaml",
+                                           f"lifelong={none}.csv"])
+    report = build(cfg).read_text()
+    verdict = YES if solved else NO
+    planted = {"MORE-10 completes every case (100 %)": verdict, "MORE-50 completes every case (100 %)": YES,
+               "MORE-10 time <= 0.3 x MCTS-50": verdict, "MORE-50 time <= 0.5 x MCTS-50": YES,
+               "PPN fastest": verdict, "MORE-10 completes all cases": verdict,
+               "pose error median <= 5 mm / 5 deg": verdict}
+    judged = check_verdicts(report, runs)
+    assert {claim: judged.get(claim) for claim in planted} == planted
+    assert expected_verdicts(runs) == planted

@@ -144,9 +144,14 @@ def test_workers_config_composes_and_validates():
         TreePlanner(workers=0)
 
 
-def test_evaluate_cli_with_planning_workers(tmp_path):
+def test_evaluate_cli_with_planning_workers_decides_as_one_worker(tmp_path):
     """``planner.workers=2`` end to end through the Hydra entry point (spawned workers import the
-    entry point's module): the run finishes, writes its CSVs and leaves no worker behind."""
+    entry point's module) plays the first decision exactly as ``planner.workers=1``. By design (the
+    driver's docstring; a worker's transition is the serial model's, above): at depth 1 every
+    iteration simulates one root push, MCTS expands the root's candidates in the sampled order
+    before it selects, and the early stop and the final choice see the answers in request order, so
+    two workers simulate, score and choose the same pushes as one. (Past the first decision the two
+    differ: a pooled transition draws a shuffle seed from the episode's generator.)"""
     import subprocess  # noqa: PLC0415
     import sys  # noqa: PLC0415
 
@@ -158,15 +163,21 @@ def test_evaluate_cli_with_planning_workers(tmp_path):
     folder = tmp_path / "cases"
     folder.mkdir()
     save(CASE, folder / "case.txt")
-    out = tmp_path / "out"
-    cmd = [sys.executable, "-m", "pipelines.evaluate", "planner=mcts", "planner.budget=4", "planner.workers=2",
-           "planner.search.max_depth=2", "cases=dir", f"cases.path={folder}", "trials=1", "episode.max_actions=2",
-           "record=none", f"out={out}", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
     env = {**os.environ, "CI": "1", "DVC_NO_ANALYTICS": "1"}
-    r = subprocess.run(cmd, capture_output=True, text=True, cwd=os.path.dirname(CONF), env=env, timeout=600)
-    assert r.returncode == 0, r.stderr[-2000:]
-    episodes = pd.read_csv(out / "episodes.csv")
-    assert len(episodes) == 1 and episodes["decisions"].iloc[0] >= 1 and episodes["simulations"].iloc[0] > 0
+    played = {}
+    for workers in (1, 2):
+        out = tmp_path / f"workers-{workers}"
+        cmd = [sys.executable, "-m", "pipelines.evaluate", "planner=mcts", "planner.budget=4",
+               f"planner.workers={workers}", "planner.search.max_depth=1", "cases=dir", f"cases.path={folder}",
+               "trials=1", "episode.max_actions=1", "record=none", f"out={out}", "grasp@grasp.execution=analytic",
+               "grasp@grasp.planning=analytic"]
+        r = subprocess.run(cmd, capture_output=True, text=True, cwd=os.path.dirname(CONF), env=env, timeout=600)
+        assert r.returncode == 0, r.stderr[-2000:]
+        played[workers] = pd.read_csv(out / "episodes.csv").drop(columns=["plan_s", "exec_s", "total_s"])
+    one, two = played[1], played[2]
+    assert len(two) == 1 and two["decisions"].iloc[0] == 1 and two["simulations"].iloc[0] > 0
+    assert two["actions"].iloc[0].startswith("p "), two["actions"].iloc[0]
+    pd.testing.assert_frame_equal(two, one)  # the same push, reason, counts and transitions simulated
 
 
 def test_the_prior_in_a_worker_gives_the_values_of_the_searching_process(worlds):

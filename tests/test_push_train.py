@@ -1,8 +1,10 @@
 """PPN training on a tiny real collection: loss goes down, resume and reload are exact, the split and the
-agreement metric behave, stage 2 composes, and ``planner=ppn`` runs through the evaluate CLI."""
+agreement metric behave, stage 2 composes, and ``planner=ppn`` runs through the evaluate CLI,
+executing what its prior prefers."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -12,20 +14,27 @@ import pandas as pd
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from planted_priors import corner_choice
 from torch import nn
 
-from more.evaluation.collect import Collector, collect, shard_specs
-from more.evaluation.episode import EpisodeConfig
+from more.evaluation.collect import Collection, collect, shard_specs
+from more.evaluation.episode import EpisodeConfig, TrialSetup
+from more.infra.fanout import Fanout
 from more.learning.checkpoint import CheckpointError, start_run
+from more.learning.ppn.data import PushData
 from more.learning.ppn.labels import PushGeometry
+from more.learning.ppn.losses import state_loss
+from more.learning.ppn.metrics import agreement, random_hit_rate
 from more.learning.ppn.net import build_ppn
 from more.learning.ppn.prior import PPNPrior, load_model, score_pushes
-from more.learning.ppn.train import PPNTrainConfig, PushData, agreement, random_hit_rate, state_loss, train
+from more.learning.ppn.train import PPNTrainConfig, train
 from more.planning.planners import TreePlanner
 from more.search import SearchConfig
 from more.viz import rerun_cli_env
 from more.world.analytic_grasp import AnalyticGrasp
+from more.world.cases import save
 from more.world.config import SimConfig
+from more.world.pushes import SamplerConfig, sample_pushes
 from more.world.suites import training_suite
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,9 +45,9 @@ TINY_MODEL = {"width": 8, "fpn_channels": 8, "input_size": 64}
 def data_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("ppn") / "data"
     planner = TreePlanner(budget=12, search=SearchConfig(max_depth=4, early_after=4))
-    collector = Collector(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig())
+    collector = TrialSetup(planner, SimConfig(), AnalyticGrasp(), AnalyticGrasp(), EpisodeConfig())
     specs = shard_specs(training_suite(seed=5, n_cases=4, min_objects=5, max_objects=6), [0, 1], 1, seed=5)
-    collect(out, specs, collector, seed=5, workers=1, progress=False)
+    collect(Collection(out, 5), specs, collector, Fanout(), progress=False)
     return out
 
 
@@ -197,31 +206,87 @@ def model_dir(data_dir, tmp_path_factory) -> Path:
     return out
 
 
-@pytest.mark.parametrize("planner", ["ppn", "more"])
-def test_ppn_and_more_planners_run_an_episode_through_the_evaluate_cli(planner, model_dir, tmp_path):
-    assert PPNPrior(model_dir, device="cpu").model.input_size == 64
-    cases_dir = tmp_path / "cases"
-    cases_dir.mkdir()
-    from more.world.cases import save  # noqa: PLC0415
-
-    for case in training_suite(seed=9, n_cases=1, min_objects=5, max_objects=5):
-        save(case, cases_dir / f"{case.name}.txt")
-    out = tmp_path / "eval"
-    budget = 0 if planner == "ppn" else 3
-    args = [f"planner={planner}", f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu", "cases=dir",
-            f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}", "episode.max_actions=4",
-            "record=first", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic"]
-    if planner == "more":
-        args.append(f"planner.budget={budget}")
-    r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=rerun_cli_env(),
+def evaluate_cli(planner: str, cases_dir: Path, out: Path, *overrides: str) -> pd.DataFrame:
+    """``python -m pipelines.evaluate planner=<planner>`` on the cases of ``cases_dir`` (1 trial, seed 0,
+    at most 4 actions, analytic grasps; tests/ importable, for the planted priors): its episodes.csv."""
+    args = [f"planner={planner}", "cases=dir", f"cases.path={cases_dir}", "trials=1", "seed=0", f"out={out}",
+            "episode.max_actions=4", "grasp@grasp.execution=analytic", "grasp@grasp.planning=analytic", *overrides]
+    env = rerun_cli_env()
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT / "tests"), env.get("PYTHONPATH")]))
+    r = subprocess.run([sys.executable, "-m", "pipelines.evaluate", *args], cwd=ROOT, env=env,
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
-    episodes = pd.read_csv(out / "episodes.csv")
+    return pd.read_csv(out / "episodes.csv")
+
+
+def first_push(episodes: pd.DataFrame) -> tuple[tuple[int, int], tuple[int, int]]:
+    """(start, end) of the first executed action, which must be a push."""
+    action = episodes.loc[0, "actions"].split(";")[0].split()
+    assert action[0] == "p", episodes.loc[0, "actions"]
+    return (int(action[1]), int(action[2])), (int(action[3]), int(action[4]))
+
+
+@pytest.fixture(scope="module")
+def cli_case(tmp_path_factory, world):
+    """A training arrangement saved for the CLI (index 0: its target away from the table's sides), and the
+    push candidates of its first state: the sampler's set, which the episode's generator only orders."""
+    cases_dir = tmp_path_factory.mktemp("cli") / "cases"
+    cases_dir.mkdir()
+    (case,) = training_suite(seed=9, n_cases=1, min_objects=5, max_objects=5)
+    save(case, cases_dir / f"{case.name}.txt")
+    world.load(case)
+    obs = world.observe()
+    return cases_dir, obs, sample_pushes(obs, np.random.default_rng(0), SamplerConfig())
+
+
+@pytest.mark.parametrize("planner", ["ppn", "more"])
+def test_ppn_and_more_planners_run_an_episode_through_the_evaluate_cli(planner, model_dir, cli_case, tmp_path):
+    """The trained PPN as the planners' prior through the CLI, and what it decides: the PPN planner
+    executes the push the network scores best; run again with the network's ranking turned over
+    (``planted_priors.InvertedPPN``), each planner executes another first push. MORE runs without
+    widening, so it executes one of the first ``budget`` simulated pushes of its prior's ranking (it
+    expands in that order): the two rankings' heads are disjoint."""
+    assert PPNPrior(model_dir, device="cpu").model.input_size == 64
+    cases_dir, obs, pushes = cli_case
+    out = tmp_path / "eval"
+    budget = 0 if planner == "ppn" else 3
+    prior = [f"planner.prior.model_dir={model_dir}", "planner.prior.device=cpu"]
+    more = [f"planner.budget={budget}", "planner.search.widen_below=0"] if planner == "more" else []
+    episodes = evaluate_cli(planner, cases_dir, out, *prior, *more, "record=first")
     assert list(episodes["planner"]) == [planner] and episodes.loc[0, "budget"] == budget
     assert episodes.loc[0, "num_actions"] >= 1
     searched = episodes.loc[0, "simulations"]
     assert searched == 0 if planner == "ppn" else searched <= budget * 2 * episodes.loc[0, "decisions"]
     assert (out / "train-000-t0.rrd").is_file()
+
+    inverted = evaluate_cli(planner, cases_dir, tmp_path / "inverted", *prior, *more, "record=none",
+                            "planner.prior._target_=planted_priors.InvertedPPN")
+    values = dict(zip(((p.start, p.end) for p in pushes), PPNPrior(model_dir, device="cpu").score(obs, pushes),
+                      strict=True))
+    ours, theirs = first_push(episodes), first_push(inverted)
+    assert ours in values and theirs in values, "the first push is a candidate of the first state"
+    assert ours != theirs, f"the prior turned over, {planner} still executes {ours}"
+    if planner == "ppn":  # the best-scored push (the target is away from the sides: no check drops it)
+        assert values[ours] == pytest.approx(max(values.values()), abs=1e-6), (values[ours], max(values.values()))
+        assert values[theirs] == pytest.approx(min(values.values()), abs=1e-6), (values[theirs], min(values.values()))
+
+
+@pytest.mark.parametrize("planner", ["ppn", "more"])
+def test_the_planners_execute_the_push_a_planted_prior_prefers(planner, cli_case, tmp_path):
+    """A prior that gives 1.2 to one push, the one starting nearest a corner of the image, and 0 to
+    every other (``planted_priors.CornerPrior``): the PPN planner executes that push (its best-scored;
+    no check drops it), and so does MORE-3, widening and all: it expands in the prior's order, no
+    other root action's prior (0) reaches the first child's Q_guide (> 0), so that child is the only
+    push it simulates at the root, and it executes a simulated push. Two corners, two first pushes."""
+    cases_dir, _, pushes = cli_case
+    wanted = {corner: pushes[corner_choice(pushes, corner)] for corner in ((0, 0), (223, 223))}
+    assert len({(p.start, p.end) for p in wanted.values()}) == 2
+    budget = ["planner.budget=3"] if planner == "more" else []
+    for (row, col), push in wanted.items():
+        episodes = evaluate_cli(planner, cases_dir, tmp_path / f"corner-{row}", "record=none", *budget,
+                                "planner.prior._target_=planted_priors.CornerPrior",
+                                f"+planner.prior.corner=[{row},{col}]")
+        assert first_push(episodes) == (push.start, push.end), f"corner ({row}, {col})"
 
 
 def test_label_figure_is_drawn_from_a_dataset(data_dir, tmp_path):

@@ -6,7 +6,6 @@ import inspect
 import math
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -170,11 +169,26 @@ def test_null_recorder_writes_nothing_and_matches_api(tmp_path: Path) -> None:
     }
     assert public == null_public
 
-    t0 = time.perf_counter()
-    for i in range(10_000):
-        rec.log_push((0, 0), (1, 1), i)
-        rec.log_scalars(i, q=1.0)
-    assert time.perf_counter() - t0 < 0.5
+    # Recording off costs nothing: every call runs the one empty method and nothing else, no Python
+    # function below it and no builtin (the profiler sees each call and each C call made).
+    ran: list[str] = []
+
+    def profile(frame, event, arg) -> None:
+        if event == "call":
+            ran.append(frame.f_code.co_qualname)
+        elif event == "c_call":
+            ran.append(getattr(arg, "__qualname__", repr(arg)))
+
+    sys.setprofile(profile)
+    try:
+        for i in range(1_000):
+            rec.log_push((0, 0), (1, 1), i)
+            rec.log_scalars(i, q=1.0)
+            rec.log_observation(None, i)
+    finally:
+        sys.setprofile(None)
+    assert ran[-1] == "setprofile"  # the profiler's own switch-off, the last thing it saw
+    assert ran[:-1] == ["NullRecorder._ignore"] * 3_000, sorted(set(ran[:-1]))
 
 
 def test_import_is_cheap_and_null_recorder_never_imports_rerun() -> None:
