@@ -5,12 +5,14 @@ PY     := $(VENV)/bin/python
 # tests, the linter and the screenshot use (`make setup`, `make test`): ~15 s the demo need not wait for.
 CORE   := $(VENV)/.installed-core
 STAMP  := $(VENV)/.installed
-# torch goes in first, from TORCH_INDEX when it is set: resolving the project afterwards finds it
-# satisfied instead of pulling a multi-GB CUDA build. CPU: TORCH_INDEX=https://download.pytorch.org/whl/cpu
-# (not needed where pip's configured index already serves the CPU wheel); CUDA 12.8:
-# TORCH_INDEX=https://download.pytorch.org/whl/cu128. See README, "GPU".
+# torch goes in first, so that resolving the project afterwards finds it satisfied. Its index is
+# tools/torch_source.py's choice: TORCH_INDEX when set (CUDA 12.8:
+# TORCH_INDEX=https://download.pytorch.org/whl/cu128, see README, "GPU"); with an NVIDIA GPU, pip's
+# configured sources (the CUDA build); without one, the CPU build: from pip's configured sources when
+# they serve it (a mirror with the +cpu wheel), else from https://download.pytorch.org/whl/cpu.
 TORCH_VERSION ?= 2.13.0
 TORCH_INDEX   ?=
+export TORCH_INDEX
 # The extras the tests exercise (Ray executor, Hydra's SLURM and joblib launchers); [robot] is for
 # a machine with the UR5e and the RealSense.
 EXTRAS ?= dev,ray,slurm,joblib
@@ -35,7 +37,7 @@ $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
 	$(PY) -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 is needed (pybullet 3.2.7 has no wheels for {sys.version.split()[0]}): make clean, then run with python3.11 on PATH"'
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet --no-compile torch==$(TORCH_VERSION) $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX))
+	$(PY) -m pip install --quiet --no-compile torch==$(TORCH_VERSION) $$($(PY) tools/torch_source.py $(TORCH_VERSION))
 	$(PY) -m pip install --quiet --no-compile -c constraints.txt -e .
 	touch $(CORE)
 
