@@ -1,4 +1,5 @@
-# Two commands set everything up on a fresh machine: `make demo` and `make test`.
+# On a fresh machine: `make demo` (a first result in minutes), `make repro` (everything), `make test`.
+SHELL  := /bin/bash
 VENV   := .venv
 PY     := $(VENV)/bin/python
 # Two steps: CORE is what the pipeline and the viewer need (`make demo`); STAMP adds the extras the
@@ -31,7 +32,7 @@ export PYTHONPYCACHEPREFIX := $(abspath $(VENV))/pycache
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo full claim paper-check test test-all bench lint view view-web screenshot readme constraints clean
+.PHONY: setup demo repro repro-clock models prune-lock full claim paper-check test test-all bench lint view view-web screenshot readme constraints clean
 
 $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
@@ -47,12 +48,56 @@ $(STAMP): $(CORE)
 
 setup: $(STAMP)
 
+# make demo: a first result in minutes, training nothing. The shipped networks (models/: the default
+# profile's, bit-identical to what dvc.lock names, tests/test_models.py) play two recorded episodes and
+# MORE-10, MCTS-10 and the PPN on the first DEMO_CASES generated hard cases; reports/first.py puts the
+# paper's rows beside them. Everything under runs/manual/first (never a DVC output).
+DEMO       := runs/manual/first
+DEMO_CASES ?= 3
+NETS       := grasp.execution.model_dir=models/gpn grasp.planning.model_dir=models/gpn
+PRIOR      := planner.prior.model_dir=models/ppn
+DEMO_EVAL  := cases=hard limit=$(DEMO_CASES) trials=1 record=none resume=false $(NETS)
 demo: $(CORE)
-	$(VENV)/bin/dvc repro
+	@echo "== [1/6] one recorded MORE-10 episode -> $(DEMO)/demo/more"
+	$(PY) -m pipelines.demo planner=more $(NETS) $(PRIOR) out=$(DEMO)/demo/more
+	@echo "== [2/6] one recorded MCTS-10 episode -> $(DEMO)/demo/mcts"
+	$(PY) -m pipelines.demo planner=mcts $(NETS) out=$(DEMO)/demo/mcts
+	@echo "== [3/6] MORE-10 on $(DEMO_CASES) generated hard cases"
+	$(PY) -m pipelines.evaluate planner=more planner.budget=10 $(PRIOR) $(DEMO_EVAL) out=$(DEMO)/hard/more-10
+	@echo "== [4/6] MCTS-10 on the same cases"
+	$(PY) -m pipelines.evaluate planner=mcts planner.budget=10 $(DEMO_EVAL) out=$(DEMO)/hard/mcts-10
+	@echo "== [5/6] the PPN alone on the same cases"
+	$(PY) -m pipelines.evaluate planner=ppn $(PRIOR) $(DEMO_EVAL) out=$(DEMO)/hard/ppn-0
+	@echo "== [6/6] the report"
+	$(PY) -m reports.first $(DEMO)
+
+# make repro: everything from nothing, set-up included: `dvc repro` of the default profile, clocked
+# (reports/repro.py: each stage's time from the run's own log, the machine's speed before and after),
+# -> reports/out/REPORT.md and reports/repro/REPORT.md; `make readme` splices both into the README.
+REPRO := runs/repro
+repro-clock:
+	mkdir -p $(REPRO) && rm -f $(REPRO)/dvc.log && date +%s > $(REPRO)/start
+
+repro: repro-clock $(CORE)
+	$(PY) -m more.bench --only push_ms --only ppn_state_ms > $(REPRO)/speed-before.txt
+	set -o pipefail; $(VENV)/bin/dvc repro 2>&1 | $(PY) -m reports.repro clock $(REPRO)/dvc.log
+	$(PY) -m more.bench --only push_ms --only ppn_state_ms > $(REPRO)/speed-after.txt
+	$(PY) tools/prune_lock.py dvc.lock
+	$(PY) -m reports.repro report $(REPRO) reports/repro
+
+# The shipped networks (models/) from the default profile's outputs; commit them with dvc.lock
+# (tests/test_models.py checks that their digests are the lock's).
+models:
+	mkdir -p models/gpn models/ppn
+	cp runs/train_gpn/model.pt runs/train_gpn/model.json models/gpn/
+	cp runs/train_ppn/stage2/model.pt runs/train_ppn/stage2/model.json models/ppn/
+
+prune-lock: $(CORE)
+	$(PY) tools/prune_lock.py dvc.lock
 
 # Another profile as a DVC run of the committed HEAD in a worktree of its own (runs/<profile>-profile),
 # sharing this project's DVC cache. It starts from this workspace's outputs, which must be those of
-# HEAD's dvc.lock (`make demo` first; checked), so DVC reruns only the stages whose parameters the
+# HEAD's dvc.lock (`make repro` first; checked), so DVC reruns only the stages whose parameters the
 # profile changes, and what depends on them. The report lands in reports/<profile>; the workspace
 # here is left as it is.
 #   make full:  5 trials per case everywhere (hours on a 2-core CPU)
@@ -61,7 +106,7 @@ demo: $(CORE)
 #   trials at a time: about half the wall time; each trial's time then shares the 2 cores)
 define profile_run
 	@test "$$($(VENV)/bin/dvc status --json)" = "{}" \
-		|| { echo "this workspace is not what dvc.lock says: run make demo (and commit) first"; exit 1; }
+		|| { echo "this workspace is not what dvc.lock says: run make repro (and commit) first"; exit 1; }
 	rm -rf runs/$(1)-profile && git worktree prune
 	git worktree add --detach runs/$(1)-profile HEAD
 	mkdir -p runs/$(1)-profile/runs

@@ -1,4 +1,4 @@
-# The demo (pipelines/demo.py), the main job of `make demo`: one recorded MCTS episode.
+# The demo (pipelines/demo.py): one recorded MCTS (or MORE) episode; `make demo` plays two of them.
 # The defaults are the profile's (conf/profile/default.yaml): its grasp evaluators, episode rules and
 # demo.budget, as dvc.yaml's demo@* stages pass them; a hand run writes under runs/manual/demo/.
 defaults:

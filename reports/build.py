@@ -43,7 +43,7 @@ from reports.tables import (
 )
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
-REGENERATE = {"default": "make demo", "full": "make full"}
+REGENERATE = {"default": "make repro", "full": "make full", "claim": "make claim"}
 """The command that rebuilds a profile's whole report (``dvc exp run -S profile=<name>`` otherwise)."""
 log = logging.getLogger(__name__)
 
@@ -93,7 +93,8 @@ def build(cfg: DictConfig) -> Path:
 def _table_section(tcfg, evaluate: Path, quoted: dict, name: str, kind: str, out: Path, figures: bool) -> list[str]:
     suite = evaluate / tcfg.suite
     runs = table_runs(suite, int(tcfg.budget))
-    head = f"## {name}: {kind} cases (ours: suite `{tcfg.suite}`, `{suite}`)\n"
+    head = (f"## {name}: {kind} cases (ours: the generated suite `{tcfg.suite}`, `{suite}`; the paper's own "
+            f"cases are not shipped)\n")
     if not runs:
         return [head, f"No evaluation runs in `{suite}`.\n"]
     table = results_table(runs, quoted)

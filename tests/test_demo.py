@@ -100,3 +100,29 @@ def test_demo_writes_a_verified_recording_and_is_deterministic(tmp_path):
 def test_demo_with_recording_off_writes_no_rrd(tmp_path):
     run_demo(tmp_path, "record=false", "episode.max_actions=1", "planner.budget=2")
     assert not list(tmp_path.glob("*.rrd"))
+
+
+@pytest.mark.e2e
+def test_make_demo_plays_the_shipped_networks_and_reports(tmp_path):
+    """``make demo`` as the README runs it, on one case: two recordings, the three evaluations with
+    models/'s networks (nothing trained), the short report with the paper's rows and what to do next."""
+    out = tmp_path / "first"
+    r = subprocess.run(["make", "demo", "CORE=", f"PY={sys.executable}", f"DEMO={out}", "DEMO_CASES=1"], cwd=ROOT,
+                       env=env(), capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, (r.stdout + r.stderr)[-3000:]
+    for planner in ("more", "mcts"):
+        rrd = out / "demo" / planner / "episode-000.rrd"
+        assert rrd.stat().st_size > 10_000, rrd
+        verify = subprocess.run([str(rerun_executable()), "rrd", "verify", str(rrd)], env=env(), capture_output=True)
+        assert verify.returncode == 0, verify.stderr
+    for run in ("more-10", "mcts-10", "ppn-0"):
+        config = yaml.safe_load((out / "hard" / run / ".hydra-run" / ".hydra" / "config.yaml").read_text())
+        assert config["grasp"]["execution"]["model_dir"] == config["grasp"]["planning"]["model_dir"] == "models/gpn"
+        assert run == "mcts-10" or config["planner"]["prior"]["model_dir"] == "models/ppn"
+        assert len(json.loads((out / "hard" / run / "summary.json").read_text())) > 0
+    report = (out / "REPORT.md").read_text()
+    assert report in r.stdout, "the report is printed at the end"
+    for row in ("| ours | MORE-10 |", "| ours | MCTS-10 |", "| ours | PPN |",
+                "| paper | MORE-10 (ablation text) | 2.80", "| paper | PPN (Table I) | 3.68"):
+        assert row in report, row
+    assert f"make view RRD={out.as_posix()}/demo/more/episode-000.rrd" in report and "make repro" in report

@@ -1,6 +1,7 @@
 # @package _global_
-# The embedded profile: the whole pipeline on a 2-core CPU without a GPU, sized for <= 30 minutes
-# (`make demo`; 29.8-41.1 min measured by the VM's hour, README), every table and figure, small numbers. Keys mirror dvc.yaml's stages.
+# The embedded profile: the whole pipeline on a 2-core CPU without a GPU, every table and figure, small
+# numbers; budget: `make repro` in 30 minutes at reference speed (push_ms <= 32 ms; what it took, with the
+# machine's speed: reports/repro/REPORT.md). Keys mirror dvc.yaml's stages.
 # The one place of the pipeline's settings: params.yaml is this profile composed (conf/pipeline.yaml),
 # dvc.yaml's commands pass its values on, and every entry point's config includes it too (`- profile:
 # default`) and takes its defaults from it, so `python -m pipelines.evaluate planner=more planner.budget=10

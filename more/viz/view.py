@@ -84,7 +84,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = ap.parse_args(argv)
     missing = [f for f in args.files if not Path(f).exists()]
     if missing:
-        ap.error(f"no such recording: {', '.join(missing)} (run `make demo` or pass record=... to a stage)")
+        ap.error(f"no such recording: {', '.join(missing)} (run `make demo` or `make repro`, or pass record=... "
+                 f"to a stage)")
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     cmd = viewer_command(args.files, web=args.web, web_port=args.web_port, grpc_port=args.grpc_port)
     if args.web:
