@@ -144,10 +144,10 @@ bench: $(CORE)
 lint: setup
 	$(VENV)/bin/ruff check .
 
-# Recordings: `make view RRD=runs/demo/more/episode-000.rrd` (desktop viewer) or `make view-web RRD=...`
+# Recordings: `make view` opens make demo's MORE episode; `make view RRD=<file.rrd ...>` (desktop viewer) or `make view-web RRD=...`
 # (web viewer on 127.0.0.1; on a remote box: ssh -N -L 9090:127.0.0.1:9090 -L 9876:127.0.0.1:9876 <host>).
 # `make view RRD=` starts an empty viewer that shows `record=live` runs as they search.
-RRD ?= runs/demo/more/episode-000.rrd
+RRD ?= $(DEMO)/demo/more/episode-000.rrd
 view: $(CORE)
 	$(PY) -m more.viz.view $(RRD)
 

@@ -404,8 +404,11 @@ class Tiny:
         self.project, self.env = project, env
 
     def run(self, cmd: str, timeout: float | None = None) -> subprocess.CompletedProcess:
-        return subprocess.run(cmd, shell=True, cwd=self.project, env=self.env, capture_output=True, text=True,
-                              timeout=timeout)
+        """``cmd`` in a shell that entered the project's environment as the README says (``source
+        .venv/bin/activate``; here the environment running the tests)."""
+        activate = shlex.quote(str(Path(sys.executable).parent / "activate"))
+        return subprocess.run(f"source {activate} && {cmd}", shell=True, executable="/bin/bash", cwd=self.project,
+                              env=self.env, capture_output=True, text=True, timeout=timeout)
 
     def dvc(self, *args: str) -> subprocess.CompletedProcess:
         return self.run(shlex.join(["dvc", *args]))
@@ -422,8 +425,10 @@ def tiny(tmp_path_factory) -> Tiny:
                 for what, value in (("NAME", "ci"), ("EMAIL", "ci@example.com"))}  # exp run commits refs
     # One torch thread per process: the two cores are shared (collect_push's two workers, other jobs), and
     # an oversubscribed GPN forward took 885 ms against 46 ms on one thread (measured on this 2-core VM).
+    venv_bin = Path(sys.executable).parent
+    path = os.pathsep.join(p for p in os.environ.get("PATH", "").split(os.pathsep) if Path(p) != venv_bin)
     env = dict(os.environ, DVC_NO_ANALYTICS="1", PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1", **identity,
-               PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+               PATH=path)  # no environment on PATH: each command enters it (Tiny.run)
     run = Tiny(project, env)
     r = run.dvc("exp", "run", "-S", "profile=tiny")
     assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
@@ -521,7 +526,10 @@ README_RUN = {
 VIEWER = "a viewer until closed (the live runs stream to a headless rerun server instead)"
 OTHER_PROFILE = "another profile's pipeline (minutes to hours): the fixture runs the same on tiny"
 README_SKIP = {
-    "make demo": "the set-up, then the default profile's `dvc repro`: the fixture runs the pipeline on tiny",
+    "make demo": "tests/test_demo.py runs it (one case)",
+    "make repro": "the set-up, then the default profile's `dvc repro`, clocked: the fixture runs the pipeline on "
+                  "tiny, tests/test_repro_report.py the clock and its report",
+    "make models": "copies the default profile's networks into models/ (tests/test_models.py checks them)",
     "make view": VIEWER,
     'make view RRD="runs/demo/mcts/episode-000.rrd runs/demo/more/episode-000.rrd"': VIEWER,
     "make view RRD=": VIEWER,
