@@ -148,3 +148,28 @@ def test_the_check_catches_an_upward_import(planted, expected):
 def test_imports_under_type_checking_do_not_count():
     source = "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from more.evaluation.trials import evaluate\n"
     assert violations({"more.world.planted": source}) == []
+
+
+MAX_LINES = 400
+MAX_PARAMETERS = 6  # more.evaluation: a run's settings travel as one value (TrialSetup, TrialPlan, RunLog, Fanout)
+
+
+def parameters(source: str) -> list[tuple[str, int]]:
+    """``(function, parameter count)`` of every function in ``source``, ``self`` / ``cls`` left out."""
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            a = node.args
+            names = [p.arg for p in a.posonlyargs + a.args + a.kwonlyargs] + [p.arg for p in (a.vararg, a.kwarg) if p]
+            out.append((node.name, len([n for n in names if n not in ("self", "cls")])))
+    return out
+
+
+def test_modules_stay_small_and_evaluation_signatures_short():
+    files = project_sources()
+    long = {m: s.count("\n") for m, s in files.items() if s.count("\n") > MAX_LINES}
+    assert long == {}, f"modules over {MAX_LINES} lines: split them by concern"
+    wide = [(m, f, n) for m, s in files.items() if m.startswith("more.evaluation") for f, n in parameters(s)
+            if n > MAX_PARAMETERS]
+    assert wide == [], f"functions of more.evaluation with more than {MAX_PARAMETERS} parameters"
+    assert parameters("def f(self, a, b=1, *c, d, **e): ...") == [("f", 5)], "the count itself"
