@@ -116,7 +116,10 @@ stages:
       - more/planning
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
+      - more/evaluation/metrics.py
+      - more/evaluation/trials.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -251,6 +254,7 @@ stages:
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -311,6 +315,7 @@ stages:
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -419,6 +424,7 @@ stages:
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -507,6 +513,7 @@ stages:
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -602,7 +609,10 @@ stages:
         - more/planning
         - more/evaluation/__init__.py
         - more/evaluation/episode.py
+        - more/evaluation/metrics.py
+        - more/evaluation/trials.py
         - pipelines/compose.py
+        - pipelines/play.py
         - conf/sim
         - conf/episode
         - conf/grasp
@@ -672,6 +682,7 @@ stages:
       - more/evaluation/__init__.py
       - more/evaluation/episode.py
       - pipelines/compose.py
+      - pipelines/play.py
       - conf/sim
       - conf/episode
       - conf/grasp
@@ -727,7 +738,10 @@ stages:
         - more/planning
         - more/evaluation/__init__.py
         - more/evaluation/episode.py
+        - more/evaluation/metrics.py
+        - more/evaluation/trials.py
         - pipelines/compose.py
+        - pipelines/play.py
         - conf/sim
         - conf/episode
         - conf/grasp
@@ -823,7 +837,10 @@ stages:
         - more/planning
         - more/evaluation/__init__.py
         - more/evaluation/episode.py
+        - more/evaluation/metrics.py
+        - more/evaluation/trials.py
         - pipelines/compose.py
+        - pipelines/play.py
         - conf/sim
         - conf/episode
         - conf/grasp

@@ -15,7 +15,8 @@ import hydra
 from omegaconf import DictConfig
 
 from more.evaluation.collect import Collection, collect, shard_specs
-from pipelines.compose import case_suite, fanout, play_stamp, trial_setup
+from pipelines.compose import case_suite, play_stamp
+from pipelines.play import fanout, trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)

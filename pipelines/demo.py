@@ -21,7 +21,7 @@ from more.viz.view import live_url
 from more.world import AnalyticGrasp, cases
 from more.world.suites import generated_suite
 from more.world.world import World
-from pipelines.compose import trial_setup
+from pipelines.play import trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)

@@ -24,7 +24,7 @@ import hydra
 from omegaconf import DictConfig
 
 from more.evaluation.trials import evaluate
-from pipelines.compose import fanout, summary_line, trial_run
+from pipelines.play import fanout, summary_line, trial_run
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)

@@ -25,7 +25,8 @@ from more.evaluation.episode import TrialSetup
 from more.evaluation.lifelong import Round, RoundWork, RoundZero
 from more.infra.fanout import Fanout
 from more.learning.ppn.train import PPNTrainConfig
-from pipelines.compose import case_suite, play_stamp, trial_setup
+from pipelines.compose import case_suite, play_stamp
+from pipelines.play import trial_setup
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)

@@ -21,7 +21,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig
 
 from more.robot.evaluation import evaluate_robot
-from pipelines.compose import summary_line, trial_run
+from pipelines.play import summary_line, trial_run
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 log = logging.getLogger(__name__)

@@ -27,7 +27,8 @@ from more.learning.ppn.net import build_ppn
 from more.world import cases
 from more.world.blocks import PALETTE
 from more.world.cases import Case, CaseObject
-from pipelines.compose import case_suite, run_stamp, trial_setup
+from pipelines.compose import case_suite, run_stamp
+from pipelines.play import trial_setup
 
 ROOT = Path(__file__).resolve().parents[1]
 BLUE = tuple(c / 255 for c in PALETTE[0])
