@@ -127,9 +127,9 @@ claim: $(CORE)
 # MORE-10 and the PPN alone with the pipeline's networks and the report's settings (about 10 min)
 PAPER_RUNS := runs/manual/paper_train
 paper-check: $(CORE)
-	$(PY) -m pipelines.evaluate planner=more planner.budget=10 cases=paper_train trials=1 record=none \
+	$(PY) -m pipelines.evaluate planner=more planner.budget=10 cases=paper_train trials=1 record=none resume=false \
 		out=$(PAPER_RUNS)/more-10
-	$(PY) -m pipelines.evaluate planner=ppn cases=paper_train trials=1 record=none out=$(PAPER_RUNS)/ppn-0
+	$(PY) -m pipelines.evaluate planner=ppn cases=paper_train trials=1 record=none resume=false out=$(PAPER_RUNS)/ppn-0
 	$(PY) -m reports.paper_check $(PAPER_RUNS) reports/paper_train
 
 test: setup
