@@ -277,14 +277,15 @@ def test_the_planners_execute_the_push_a_planted_prior_prefers(planner, cli_case
     every other (``planted_priors.CornerPrior``): the PPN planner executes that push (its best-scored;
     no check drops it), and so does MORE-3, widening and all: it expands in the prior's order, no
     other root action's prior (0) reaches the first child's Q_guide (> 0), so that child is the only
-    push it simulates at the root, and it executes a simulated push. Two corners, two first pushes."""
+    push it simulates at the root, and it executes a simulated push. Two corners, two first pushes. No
+    model folder (the prior has none), so the run needs no trained network on disk (a fresh clone)."""
     cases_dir, _, pushes = cli_case
     wanted = {corner: pushes[corner_choice(pushes, corner)] for corner in ((0, 0), (223, 223))}
     assert len({(p.start, p.end) for p in wanted.values()}) == 2
     budget = ["planner.budget=3"] if planner == "more" else []
     for (row, col), push in wanted.items():
         episodes = evaluate_cli(planner, cases_dir, tmp_path / f"corner-{row}", "record=none", *budget,
-                                "planner.prior._target_=planted_priors.CornerPrior",
+                                "planner.prior._target_=planted_priors.CornerPrior", "planner.prior.model_dir=null",
                                 f"+planner.prior.corner=[{row},{col}]")
         assert first_push(episodes) == (push.start, push.end), f"corner ({row}, {col})"
 
