@@ -218,11 +218,14 @@ def run_episode(setup: TrialSetup, trial: Trial, execution: World, planning: Wor
 
 
 def _log_world(rec: Recorder | NullRecorder, execution: World, step: int) -> None:
-    """The execution side's blocks in 3-D and, on the robot stage (``PerceivedScene.last_frame``),
-    the camera frame the blocks were perceived from."""
+    """The execution side's blocks in 3-D and, on the robot stage, the true blocks beside them
+    (``PerceivedScene.true_blocks``) and the camera frame the blocks were perceived from (``last_frame``)."""
     if not rec.enabled:
         return
     rec.log_blocks(execution.placed_blocks(), step, workspace=execution.workspace)
+    truth = getattr(execution, "true_blocks", None)  # the simulated reality's: beside the belief
+    if truth is not None:
+        rec.log_true_blocks(truth(), step, workspace=execution.workspace)
     frame = getattr(execution, "last_frame", None)
     if frame is not None:
         rec.log_camera(frame, step)

@@ -31,7 +31,7 @@ import cv2
 import numpy as np
 
 from more.world.arrangements import REST_Z
-from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB
+from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB, BlockShape
 from more.world.camera import Camera
 from more.world.cases import Case, CaseObject
 from more.world.footprints import footprint_distance
@@ -87,11 +87,17 @@ class PerceptionConfig:
     edge_weight: float = 1.0
     shapes: tuple[str, ...] = GENERATED_SHAPES
 
+    def detect(self, frame: Frame, workspace: Workspace = WORKSPACE) -> list[Detection]:
+        """The blocks seen in ``frame``, each explained by a library footprint (``perceive``)."""
+        return perceive(frame, self, workspace)
+
 
 @dataclass(frozen=True)
 class Detection:
     """One perceived block: shape name, palette colour (0-255), planar pose (x, y metres, yaw radians,
-    world) and fit (the fraction of its footprint the observed region explains, <= 1)."""
+    world), fit (the fraction of its footprint the observed region explains, <= 1) and, for an object
+    perceived without the library (``more.robot.reconstruct``, ``scene.TrueShapes``), its geometry
+    ``block`` (``shape`` is then its name)."""
 
     shape: str
     rgb: tuple[int, int, int]
@@ -99,6 +105,12 @@ class Detection:
     y: float
     yaw: float
     fit: float
+    block: BlockShape | None = None
+
+    @property
+    def geometry(self) -> BlockShape:
+        """The perceived object's shape: ``block``, else the library's ``shape``."""
+        return self.block if self.block is not None else SHAPES[self.shape]
 
     @property
     def is_target(self) -> bool:
@@ -148,14 +160,14 @@ def color_labels(obs: Observation, config: PerceptionConfig = PerceptionConfig()
 
 def to_case(detections: list[Detection], name: str) -> Case:
     """The planning world's case: the target (blue) first, then the others nearest the target first
-    (footprint distance), upright at rest.
+    (footprint distance), upright at rest (a perceived object of its own geometry keeps it).
 
     The order sets each block's label, hence its grey level in the PPN's mask input (50, 60, ... by
     label) and the order the push sampler visits blocks in. The generated arrangements the PPN learns
     from list the target's neighbours first; nearest-first keeps the belief's masks like those.
     """
-    objs = [CaseObject(d.shape, tuple(c / 255 for c in d.rgb), (d.x, d.y, REST_Z), (0.0, 0.0, d.yaw))
-            for d in detections]
+    objs = [CaseObject(d.shape, tuple(c / 255 for c in d.rgb), (d.x, d.y, d.geometry.height / 2), (0.0, 0.0, d.yaw),
+                       d.block) for d in detections]
     targets = [k for k, d in enumerate(detections) if d.is_target]
     if targets:
         t = objs[targets[0]]

@@ -16,12 +16,13 @@ import numpy as np
 
 from more.robot.base import PushResult
 from more.robot.safety import SafetyEnvelope
-from more.world.blocks import shape_from_file_name
+from more.world.blocks import BlockShape
 from more.world.bullet import p
 from more.world.camera import REALSENSE_D455, Camera, euler_to_matrix
 from more.world.cases import Case
 from more.world.config import SimConfig
 from more.world.frame import Frame
+from more.world.heightmap import PlacedBlock
 from more.world.render import render
 from more.world.world import World
 
@@ -64,7 +65,7 @@ class Perturbation:
 @dataclass(frozen=True)
 class TrueObject:
     """An object of the hidden world, for scoring perception: its index in the case file, shape name,
-    colour (0-255), planar pose (x, y metres, yaw radians, world)."""
+    colour (0-255), planar pose (x, y metres, yaw radians, world) and its true (perturbed) geometry."""
 
     index: int
     shape: str
@@ -72,6 +73,7 @@ class TrueObject:
     x: float
     y: float
     yaw: float
+    geometry: BlockShape | None = None
 
 
 @dataclass
@@ -104,7 +106,7 @@ class SimRealRobot:
         world = self._world
         shapes = []
         for o in case.objects:
-            nominal = shape_from_file_name(o.shape)
+            nominal = o.geometry
             half = nominal.half_extents[:2]
             sx, sy = 1 + rng.uniform(-pert.size, pert.size, 2) / (2 * half)
             shapes.append(nominal.scaled(float(sx), float(sy)))
@@ -155,8 +157,12 @@ class SimRealRobot:
                 continue
             rot = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
             out.append(TrueObject(k, b.shape.name, b.rgb, float(pos[0]), float(pos[1]),
-                                  math.atan2(rot[1, 0], rot[0, 0])))
+                                  math.atan2(rot[1, 0], rot[0, 0]), b.shape))
         return out
+
+    def hidden_blocks(self) -> list[PlacedBlock]:
+        """Every true block at its true pose: for the recording's side-by-side view, never for planning."""
+        return self._world.placed_blocks()
 
     def _poses(self) -> tuple[list[np.ndarray], list[tuple]]:
         c = self._world.client

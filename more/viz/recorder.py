@@ -14,6 +14,7 @@ Entity tree (defaults; every method takes its own ``path``)::
     world                        ViewCoordinates (z up), static         (log_blocks: the 3-D view)
     world/table, world/workspace the table slab and the workspace outline, static
     world/blocks/<label>         Mesh3D of the block's prism (static, object frame) + Transform3D pose
+    world/truth/blocks/<label>   the robot stage's true blocks beside the believed ones (log_true_blocks)
     world/actions/push           Arrows3D above the blocks, /pads the pads' path (log_push_path)
     world/actions/grasp{,/pads}  LineStrips3D tip path + Boxes3D pads     (log_grasp_path)
     world/camera{,/image}        Transform3D + Pinhole + Image of a robot frame (log_camera)
@@ -108,7 +109,7 @@ class NullRecorder(_ClosesOnExit):
         """Takes whatever the ``Recorder`` method of the same name takes, and does nothing."""
 
     log_observation = log_push = log_grasp = log_scalars = log_text = log_tree_nodes = clear = _ignore
-    log_blocks = log_push_path = log_grasp_path = log_camera = _ignore
+    log_blocks = log_true_blocks = log_push_path = log_grasp_path = log_camera = _ignore
 
 
 class Recorder(Recorder3D, _ClosesOnExit):
@@ -152,7 +153,7 @@ class Recorder(Recorder3D, _ClosesOnExit):
         else:
             self.rec.save(self.path, default_blueprint=blueprint)
         self._closed = False
-        self._meshes: dict[int, tuple[str, tuple[int, int, int]]] = {}  # label -> (shape, colour) logged
+        self._meshes: dict[str, tuple[Any, tuple[int, int, int]]] = {}  # entity -> (shape, colour) logged
 
     # --- lifecycle ------------------------------------------------------------------------------------
     def flush(self) -> None:

@@ -20,6 +20,9 @@ if TYPE_CHECKING:
     from more.world.heightmap import PlacedBlock
     from more.world.workspace import Workspace
 
+TRUTH_OFFSET = (0.0, 0.55, 0.0)
+"""Where ``world/truth`` (the true blocks, the robot stage's simulated reality) is drawn from ``world``:
+a workspace's width and a gap along +y, so both tables are seen side by side."""
 PUSH_ARROW_Z = 0.07
 """Metres above the table a push's 3-D arrow is drawn: above the tallest block (0.045 m), so it shows."""
 
@@ -27,11 +30,14 @@ PUSH_ARROW_Z = 0.07
 class Recorder3D:
     """The 3-D methods of ``more.viz.Recorder``, which mixes them in: they log through its stream
     (``rec``, the ``rerun`` module ``_rr``, the time set by ``_at``, images by ``_color_image``) and
-    keep the meshes already logged in ``_meshes`` (label -> (shape name, colour))."""
+    keep the meshes already logged in ``_meshes`` (entity -> (shape, colour)).
+
+    On the robot stage the true blocks of the simulated reality (``log_true_blocks``) stand beside
+    the believed ones, ``TRUTH_OFFSET`` along +y: what the planner believed next to what was there."""
 
     rec: Any
     _rr: Any
-    _meshes: dict[int, tuple[str, tuple[int, int, int]]]
+    _meshes: dict[str, tuple[Any, tuple[int, int, int]]]
 
     if TYPE_CHECKING:
         def _at(self, timeline: str, step: int, extra_times: Mapping[str, int] | None) -> None: ...
@@ -47,30 +53,39 @@ class Recorder3D:
         the world's axes (z up), the table slab and the workspace outline. ``clear_actions`` clears
         ``path/actions`` at this step (log the state before the action taken from it)."""
         rr = self._rr
-        if not self._meshes:
+        if not any(e.startswith(f"{path}/blocks/") for e in self._meshes):
             from more.world.workspace import WORKSPACE  # noqa: PLC0415 -- the default workspace
 
             ws = workspace or WORKSPACE
             centre, half = table_box(ws)
-            self.rec.log(path, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            if path == "world":
+                self.rec.log(path, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
             self.rec.log(f"{path}/table", rr.Boxes3D(centers=[centre], half_sizes=[half], colors=[(150, 150, 150)],
                                                      fill_mode="solid"), static=True)
             self.rec.log(f"{path}/workspace", rr.LineStrips3D([workspace_outline(ws)], colors=[(60, 60, 60)],
                                                               radii=0.001), static=True)
         for b in blocks:
-            key = (b.shape.name, tuple(int(c) for c in b.rgb))
+            key = (b.shape, tuple(int(c) for c in b.rgb))  # the geometry: a reconstruction changes it
             entity = f"{path}/blocks/{int(b.label)}"
-            if self._meshes.get(int(b.label)) != key:
+            if self._meshes.get(entity) != key:
                 vertices, triangles = prism_mesh(b.shape)
                 self.rec.log(entity, rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
                                                albedo_factor=(*key[1], 255)), static=True)
-                self._meshes[int(b.label)] = key
+                self._meshes[entity] = key
         self._at(timeline, step, extra_times)
         for b in blocks:
             self.rec.log(f"{path}/blocks/{int(b.label)}",
                          rr.Transform3D(translation=np.asarray(b.position, float), mat3x3=np.asarray(b.rotation)))
         if clear_actions:
             self.rec.log(f"{path}/actions", rr.Clear(recursive=True))
+
+    def log_true_blocks(self, blocks: Sequence[PlacedBlock], step: int, timeline: str = "episode", *,
+                        workspace: Workspace | None = None) -> None:
+        """The true blocks (``more.robot.scene.PerceivedScene.true_blocks``) at ``world/truth``, drawn
+        ``TRUTH_OFFSET`` beside the believed ones, with their own table."""
+        if not any(e.startswith("world/truth/") for e in self._meshes):
+            self.rec.log("world/truth", self._rr.Transform3D(translation=TRUTH_OFFSET), static=True)
+        self.log_blocks(blocks, step, timeline, "world/truth", workspace=workspace, clear_actions=False)
 
     def log_push_path(self, start_xy: Sequence[float], end_xy: Sequence[float], z: float, step: int,
                       timeline: str = "episode", path: str = "world/actions/push", color: Sequence[int] = PUSH_COLOR,

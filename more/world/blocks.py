@@ -9,9 +9,11 @@ exists in collision.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
 
+import cv2
 import numpy as np
 
 BLOCK_HEIGHT = 0.045
@@ -151,6 +153,35 @@ PALETTE: tuple[tuple[int, int, int], ...] = (
 
 TARGET_RGB = PALETTE[0]
 """Blue marks the target."""
+
+
+def outline_of(parts: Sequence[Sequence[tuple[float, float]]], resolution: float = 1e-4) -> tuple[tuple[float, float], ...]:
+    """The outline of the union of convex ``parts`` (metres) as one counter-clockwise polygon, traced
+    on a ``resolution`` grid (so exact to about it): what the heightmap draws of a non-convex block.
+    The parts must touch (one connected footprint)."""
+    pts = np.concatenate([np.asarray(p, float) for p in parts])
+    lo = pts.min(axis=0) - 4 * resolution
+    size = np.ceil((pts.max(axis=0) + 4 * resolution - lo) / resolution).astype(int)
+    mask = np.zeros((size[1], size[0]), np.uint8)
+    for part in parts:
+        cv2.fillConvexPoly(mask, np.round((np.asarray(part, float) - lo) / resolution).astype(np.int32), 1)
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if len(contours) != 1:
+        raise ValueError(f"the {len(parts)} parts make {len(contours)} separate footprints, not one")
+    poly = cv2.approxPolyDP(contours[0], 1.0, True)[:, 0, :].astype(float) * resolution + lo
+    x, y = poly[:, 0], poly[:, 1]
+    if float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) < 0:
+        poly = poly[::-1]
+    return tuple((float(a), float(b)) for a, b in poly)
+
+
+def custom_shape(name: str, parts: Sequence[Sequence[tuple[float, float]]], height: float) -> BlockShape:
+    """A prism of one's own (a case file's ``shape`` line, a generated novel object): convex CCW
+    ``parts`` (object frame, metres), ``height`` metres, collision from a mesh per part; several parts
+    get their union's outline (``outline_of``)."""
+    parts = tuple(tuple((float(x), float(y)) for x, y in part) for part in parts)
+    outline = outline_of(parts) if len(parts) > 1 else None
+    return BlockShape(name, parts, float(height), "mesh", outline)
 
 
 def shape_from_file_name(name: str) -> BlockShape:

@@ -5,7 +5,13 @@ Format (docs/REFERENCE.md §3, docs/DESIGN.md §4): one object per line, 10 whit
 in radians (PyBullet fixed-axis X, Y, Z). The first object line is the target. Blank lines and lines whose
 first non-blank character is ``#`` are skipped (no trailing comments); error line numbers count every
 physical line from 1.
-Generated cases come from ``more.world.arrangements``.
+
+An object of a shape outside the library (``blocks.SHAPES``) is declared first on its own line,
+``shape NAME HEIGHT x1 y1 x2 y2 ... [/ x1 y1 ...]``: a prism ``HEIGHT`` metres tall whose footprint is
+the union of the convex polygons given (object frame, metres, ``/`` between parts, 3 to 16 vertices
+each); object lines after it name it by ``NAME`` (no ``.urdf``). ``dumps`` writes the declarations of
+a case's own shapes before its objects.
+Generated cases come from ``more.world.arrangements`` and ``more.world.novel``.
 """
 
 from __future__ import annotations
@@ -13,12 +19,13 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from more.infra.atomic import write_text
-from more.world.blocks import BLOCK_HEIGHT, SHAPES
+from more.world.blocks import BLOCK_HEIGHT, SHAPES, BlockShape, custom_shape
 from more.world.footprints import overlap, upright
 from more.world.workspace import WORKSPACE
 
@@ -33,6 +40,15 @@ FIELDS = ("shape", "r", "g", "b", "x", "y", "z", "roll", "pitch", "yaw")
 Z_LIMITS = (-0.01, 0.4)
 """Accepted object-centre heights, metres (a block lying on its side or stacked is still well inside)."""
 _FILE_NAMES = {f"{name}.urdf": name for name in SHAPES}
+SHAPE_KEYWORD = "shape"
+"""First field of a line declaring a case's own shape (module docstring)."""
+HEIGHT_LIMITS = (0.01, 0.15)
+"""Accepted heights of a declared shape, metres."""
+SIZE_LIMIT = 0.15
+"""A declared shape's vertices lie within this distance of its origin, metres."""
+PART_VERTICES = (3, 16)
+"""Vertices of each convex part of a declared shape, at least and at most."""
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*$")
 
 
 class CaseError(ValueError):
@@ -48,12 +64,15 @@ class CaseObject:
         rgb: colour, each channel in [0, 1].
         position: centre (x, y, z), metres, world frame.
         euler: (roll, pitch, yaw), radians, PyBullet fixed-axis XYZ convention.
+        custom: the object's own geometry when ``shape`` names none of ``blocks.SHAPES`` (a case
+            file's ``shape`` line, a generated novel object); None for a library block.
     """
 
     shape: str
     rgb: tuple[float, float, float]
     position: tuple[float, float, float]
     euler: tuple[float, float, float]
+    custom: BlockShape | None = None
 
     def __post_init__(self) -> None:
         for field in ("rgb", "position", "euler"):  # plain floats: numpy scalars would break dumps
@@ -61,11 +80,21 @@ class CaseObject:
             if len(values) != 3:
                 raise ValueError(f"CaseObject.{field} needs 3 values, got {len(values)}")
             object.__setattr__(self, field, values)
+        if self.custom is None and self.shape not in SHAPES:
+            raise ValueError(f"CaseObject shape {self.shape!r} is no library shape and has no custom geometry")
+        if self.custom is not None and self.custom.name != self.shape:
+            raise ValueError(f"CaseObject shape {self.shape!r} with custom geometry named {self.custom.name!r}")
+
+    @property
+    def geometry(self) -> BlockShape:
+        """The object's shape: its ``custom`` one, else the library's ``shape``."""
+        return self.custom if self.custom is not None else SHAPES[self.shape]
 
     @property
     def file_name(self) -> str:
-        """Shape file name as written in case files, e.g. ``cube.urdf``."""
-        return f"{self.shape}.urdf"
+        """Shape as written in case files: ``cube.urdf`` for a library block, the bare name of a
+        declared one."""
+        return self.shape if self.custom is not None else f"{self.shape}.urdf"
 
 
 @dataclass(frozen=True)
@@ -112,7 +141,7 @@ def _ordinal(n: int) -> str:
     return f"{n}{suffix}"
 
 
-def _parse_line(tokens: list[str], where: str) -> CaseObject:
+def _parse_line(tokens: list[str], where: str, declared: dict[str, BlockShape]) -> CaseObject:
     def error(i: int, problem: str) -> CaseError:
         return CaseError(f"{where}: field '{FIELDS[i]}' ({_ordinal(i + 1)}): {problem}")
 
@@ -122,9 +151,12 @@ def _parse_line(tokens: list[str], where: str) -> CaseObject:
     if len(tokens) > len(FIELDS):
         raise CaseError(f"{where}: field {len(FIELDS) + 1} ({_ordinal(len(FIELDS) + 1)}, after 'yaw'): "
                         f"unexpected extra value {tokens[len(FIELDS)]!r} ({layout}; got {len(tokens)})")
-    shape = _FILE_NAMES.get(tokens[0])
+    custom = declared.get(tokens[0])
+    shape = tokens[0] if custom is not None else _FILE_NAMES.get(tokens[0])
     if shape is None:
-        raise error(0, f"unknown shape file {tokens[0]!r}; known: {', '.join(_FILE_NAMES)}")
+        own = f"; declared in this file: {', '.join(declared)}" if declared else ""
+        raise error(0, f"unknown shape file {tokens[0]!r}; known: {', '.join(_FILE_NAMES)}{own} "
+                       f"(a shape of your own: a '{SHAPE_KEYWORD} NAME HEIGHT x y ...' line before its objects)")
     v: list[float] = []
     for i, token in enumerate(tokens[1:], start=1):
         try:
@@ -142,7 +174,85 @@ def _parse_line(tokens: list[str], where: str) -> CaseObject:
         raise error(i, f"{v[i - 1]!r} m outside the workspace [{lo}, {hi}]")
     if not Z_LIMITS[0] <= v[5] <= Z_LIMITS[1]:
         raise error(6, f"{v[5]!r} m outside [{Z_LIMITS[0]}, {Z_LIMITS[1]}]")
-    return CaseObject(shape, (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]))
+    return CaseObject(shape, (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), custom)
+
+
+def _parse_shape(tokens: list[str], where: str, declared: dict[str, BlockShape]) -> BlockShape:
+    """A ``shape NAME HEIGHT x y ... [/ x y ...]`` line (module docstring) as a prism of convex parts."""
+    layout = f"'{SHAPE_KEYWORD} NAME HEIGHT x1 y1 x2 y2 ... [/ x1 y1 ...]'"
+    if len(tokens) < 3:
+        raise CaseError(f"{where}: a shape line needs a name, a height and vertices ({layout})")
+    name = tokens[1]
+    if not _NAME.match(name) or name.endswith(".urdf"):
+        raise CaseError(f"{where}: shape name {name!r}: a letter, then letters, digits, '_' or '-'")
+    if name in SHAPES or name in declared:
+        raise CaseError(f"{where}: shape name {name!r} is taken ({'a library shape' if name in SHAPES else 'declared before'})")
+    try:
+        height = float(tokens[2])
+    except ValueError:
+        raise CaseError(f"{where}: shape {name}: height {tokens[2]!r} is not a number") from None
+    if not HEIGHT_LIMITS[0] <= height <= HEIGHT_LIMITS[1]:
+        raise CaseError(f"{where}: shape {name}: height {tokens[2]!r} m outside {list(HEIGHT_LIMITS)}")
+    parts, groups = [], [[]]
+    for token in tokens[3:]:
+        if token == "/":
+            groups.append([])
+        else:
+            groups[-1].append(token)
+    for k, group in enumerate(groups, start=1):
+        label = f"{where}: shape {name}, part {k}"
+        if len(group) % 2:
+            raise CaseError(f"{label}: {len(group)} coordinates, an odd count (x y pairs)")
+        if not PART_VERTICES[0] <= len(group) // 2 <= PART_VERTICES[1]:
+            raise CaseError(f"{label}: {len(group) // 2} vertices (a part has {PART_VERTICES[0]} to {PART_VERTICES[1]})")
+        try:
+            q = [float(t) for t in group]
+        except ValueError:
+            raise CaseError(f"{label}: a coordinate is not a number ({' '.join(group)})") from None
+        if not all(math.isfinite(v) for v in q):
+            raise CaseError(f"{label}: a coordinate is not finite")
+        pts = tuple(zip(q[0::2], q[1::2], strict=True))
+        if max(math.hypot(x, y) for x, y in pts) > SIZE_LIMIT:
+            raise CaseError(f"{label}: a vertex lies more than {SIZE_LIMIT} m from the shape's origin")
+        problem = convex_problem(pts)
+        if problem:
+            raise CaseError(f"{label}: {problem}")
+        parts.append(ccw(pts))
+    return custom_shape(name, parts, height)
+
+
+def ccw(part: Sequence[tuple[float, float]]) -> tuple[tuple[float, float], ...]:
+    """A polygon's vertices counter-clockwise (as given when they are)."""
+    x = [v[0] for v in part]
+    y = [v[1] for v in part]
+    twice = sum(x[i] * y[i - len(x) + 1] - y[i] * x[i - len(x) + 1] for i in range(len(x)))
+    return tuple(part) if twice > 0 else tuple(reversed(part))
+
+
+def convex_problem(part: Sequence[tuple[float, float]]) -> str:
+    """Why ``part`` is no convex polygon of positive area (``""`` when it is one): all turns of one
+    sign, none reversing, no repeated vertex."""
+    n = len(part)
+    turns = []
+    for i in range(n):
+        (ax, ay), (bx, by), (cx, cy) = part[i - 1], part[i], part[(i + 1) % n]
+        turns.append((bx - ax) * (cy - by) - (by - ay) * (cx - bx))
+    if any(abs(t) < 1e-12 for t in turns):
+        return "two edges in a line or a repeated vertex"
+    if not (all(t > 0 for t in turns) or all(t < 0 for t in turns)):
+        return "not convex (split it into convex parts with '/')"
+    turning = 0.0  # a star polygon turns one way at every vertex too, but twice round
+    for i in range(n):
+        (ax, ay), (bx, by), (cx, cy) = part[i - 1], part[i], part[(i + 1) % n]
+        turning += math.atan2(turns[i], (bx - ax) * (cx - bx) + (by - ay) * (cy - by))
+    if abs(abs(turning) - 2 * math.pi) > 1e-6:
+        return "edges cross each other"
+    x = [v[0] for v in part]
+    y = [v[1] for v in part]
+    area = 0.5 * abs(sum(x[i] * y[(i + 1) % n] - y[i] * x[(i + 1) % n] for i in range(n)))
+    if area < 1e-6:
+        return f"area {area * 1e4:.3f} cm^2, below 0.01 cm^2"
+    return ""
 
 
 def check_overlaps(objects: Sequence[CaseObject], source: str = "<case>",
@@ -166,11 +276,14 @@ def check_overlaps(objects: Sequence[CaseObject], source: str = "<case>",
 def loads(text: str, source: str = "<string>", name: str | None = None) -> Case:
     """Parse case text; ``source`` names it in errors, ``name`` defaults to the stem of ``source``.
     Interpenetrating blocks are refused (``check_overlaps``)."""
-    objects, lines = [], []
+    objects, lines, declared = [], [], {}
     for lineno, line in enumerate(text.splitlines(), start=1):
         tokens = line.split()
-        if tokens and not tokens[0].startswith("#"):
-            objects.append(_parse_line(tokens, f"{source}:{lineno}"))
+        if tokens and tokens[0] == SHAPE_KEYWORD:
+            shape = _parse_shape(tokens, f"{source}:{lineno}", declared)
+            declared[shape.name] = shape
+        elif tokens and not tokens[0].startswith("#"):
+            objects.append(_parse_line(tokens, f"{source}:{lineno}", declared))
             lines.append(lineno)
     if not objects:
         raise CaseError(f"{source}: no object lines (the file is empty or holds only blanks and comments)")
@@ -199,8 +312,18 @@ def dumps(case: Case) -> str:
     """Case text, one line per object; ``repr`` floats so that ``loads(dumps(c))`` is exact."""
     if case.target_index != 0:
         raise ValueError(f"case {case.name}: files put the target first; use switch_target first")
-    return "".join(" ".join([o.file_name, *map(repr, (*o.rgb, *o.position, *o.euler))]) + "\n"
-                   for o in case.objects)
+    own = {o.shape: o.custom for o in case.objects if o.custom is not None}
+    for o in case.objects:
+        if o.custom is not None and own[o.shape] != o.custom:
+            raise ValueError(f"case {case.name}: two different shapes named {o.shape!r}")
+    header = "".join(_shape_line(shape) for shape in own.values())
+    return header + "".join(" ".join([o.file_name, *map(repr, (*o.rgb, *o.position, *o.euler))]) + "\n"
+                            for o in case.objects)
+
+
+def _shape_line(shape: BlockShape) -> str:
+    parts = " / ".join(" ".join(repr(v) for xy in part for v in xy) for part in shape.parts)
+    return f"{SHAPE_KEYWORD} {shape.name} {shape.height!r} {parts}\n"
 
 
 def save(case: Case, path: str | os.PathLike[str]) -> None:

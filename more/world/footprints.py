@@ -1,4 +1,4 @@
-"""Block footprints in the world's x-y plane (metres): each block's convex parts (``blocks.SHAPES``)
+"""Block footprints in the world's x-y plane (metres): each block's convex parts (its ``geometry``)
 turned by its yaw, and exact polygon distances between unions of them. Shared by the case checks
 (``more.world.cases``), the generators (``more.world.arrangements``) and perception (``more.robot``)."""
 
@@ -12,7 +12,7 @@ from typing import NamedTuple, Protocol
 import cv2
 import numpy as np
 
-from more.world.blocks import SHAPES
+from more.world.blocks import SHAPES, BlockShape
 
 
 class Placed(Protocol):
@@ -21,7 +21,12 @@ class Placed(Protocol):
 
     @property
     def shape(self) -> str:
-        """Shape name, a key of ``blocks.SHAPES``."""
+        """Shape name (a key of ``blocks.SHAPES`` for a library block)."""
+        ...
+
+    @property
+    def geometry(self) -> BlockShape:
+        """The block's shape."""
         ...
 
     @property
@@ -45,10 +50,23 @@ LOCAL_PARTS = {name: [_ccw(p) for p in s.parts] for name, s in SHAPES.items()}
 RADIUS = {n: max(float(np.hypot(p[:, 0], p[:, 1]).max()) for p in ps) for n, ps in LOCAL_PARTS.items()}
 
 
-def parts_at(shape: str, x: float, y: float, yaw: float) -> list[np.ndarray]:
-    """The convex CCW parts of ``shape`` centred at (x, y), metres, turned by ``yaw`` radians."""
+def local_parts(shape: str | BlockShape) -> list[np.ndarray]:
+    """The convex CCW parts of a library shape (by name) or of any ``BlockShape``, object frame."""
+    if isinstance(shape, str):
+        return LOCAL_PARTS[shape]
+    return LOCAL_PARTS[shape.name] if SHAPES.get(shape.name) == shape else [_ccw(p) for p in shape.parts]
+
+
+def radius(shape: str | BlockShape) -> float:
+    """The largest distance of a footprint vertex from the shape's origin, metres."""
+    return max(float(np.hypot(p[:, 0], p[:, 1]).max()) for p in local_parts(shape))
+
+
+def parts_at(shape: str | BlockShape, x: float, y: float, yaw: float) -> list[np.ndarray]:
+    """The convex CCW parts of ``shape`` (a library name or a ``BlockShape``) centred at (x, y), metres,
+    turned by ``yaw`` radians."""
     c, s = math.cos(yaw), math.sin(yaw)
-    return [p @ np.array([[c, s], [-s, c]]) + (x, y) for p in LOCAL_PARTS[shape]]
+    return [p @ np.array([[c, s], [-s, c]]) + (x, y) for p in local_parts(shape)]
 
 
 def _rotation(euler: Sequence[float]) -> np.ndarray:
@@ -68,9 +86,9 @@ def footprint(obj: Placed) -> list[np.ndarray]:
     face or, turned over (roll or pitch pi), on its top face (then mirrored). For a block tipped on a
     side (``upright`` False) it is the yaw-turned footprint, not the block's outline."""
     if not upright(obj) or _rotation(obj.euler)[2, 2] > 0:
-        return parts_at(obj.shape, obj.position[0], obj.position[1], obj.euler[2])
+        return parts_at(obj.geometry, obj.position[0], obj.position[1], obj.euler[2])
     flat = _rotation(obj.euler)[:2, :2]  # a reflection: the part order turns clockwise, so reverse it
-    return [(part @ flat.T)[::-1] + obj.position[:2] for part in LOCAL_PARTS[obj.shape]]
+    return [(part @ flat.T)[::-1] + obj.position[:2] for part in local_parts(obj.geometry)]
 
 
 class Soup(NamedTuple):
@@ -133,12 +151,8 @@ class Overlap:
     share: float
 
 
-def overlap(a: Placed, b: Placed, resolution: float = 2.5e-4) -> Overlap:
-    """The overlap of the footprints of ``a`` and ``b`` (``Overlap(0, 0)`` when they are disjoint),
-    rasterised at ``resolution`` metres, so exact to about that."""
-    pa, pb = footprint(a), footprint(b)
-    if distance(soup(pa, [a.position[:2]]), soup(pb, [b.position[:2]])) > 0.0:
-        return Overlap(0.0, 0.0)
+def _masks(pa: list[np.ndarray], pb: list[np.ndarray], resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Both footprints (world parts) on one grid of ``resolution`` metres around them."""
     points = np.concatenate(pa + pb)
     lo = points.min(axis=0) - 2 * resolution
     size = np.ceil((points.max(axis=0) + 2 * resolution - lo) / resolution).astype(int)
@@ -149,7 +163,37 @@ def overlap(a: Placed, b: Placed, resolution: float = 2.5e-4) -> Overlap:
             cv2.fillConvexPoly(m, np.round((part - lo) / resolution).astype(np.int32), 1)
         return m
 
-    ma, mb = mask(pa), mask(pb)
+    return mask(pa), mask(pb)
+
+
+def iou(pa: list[np.ndarray], pb: list[np.ndarray], resolution: float = 2.5e-4) -> float:
+    """Intersection over union of two footprints given as world parts (``footprint``, ``parts_at``),
+    rasterised at ``resolution`` metres."""
+    ma, mb = _masks(pa, pb, resolution)
+    union = int((ma | mb).sum())
+    return float((ma & mb).sum()) / union if union else 0.0
+
+
+def centroid(parts: list[np.ndarray]) -> np.ndarray:
+    """Area centroid (x, y) of a footprint of non-overlapping convex parts, metres."""
+    total, moment = 0.0, np.zeros(2)
+    for q in parts:
+        x, y = q[:, 0], q[:, 1]
+        cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+        a = 0.5 * float(cross.sum())
+        total += a
+        moment += np.array([float(((x + np.roll(x, -1)) * cross).sum()),
+                            float(((y + np.roll(y, -1)) * cross).sum())]) / 6
+    return moment / total
+
+
+def overlap(a: Placed, b: Placed, resolution: float = 2.5e-4) -> Overlap:
+    """The overlap of the footprints of ``a`` and ``b`` (``Overlap(0, 0)`` when they are disjoint),
+    rasterised at ``resolution`` metres, so exact to about that."""
+    pa, pb = footprint(a), footprint(b)
+    if distance(soup(pa, [a.position[:2]]), soup(pb, [b.position[:2]])) > 0.0:
+        return Overlap(0.0, 0.0)
+    ma, mb = _masks(pa, pb, resolution)
     both = ma & mb
     if not both.any():
         return Overlap(0.0, 0.0)

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from more.infra.atomic import write_text
-from more.world.blocks import BlockShape, mesh_obj_text, shape_from_file_name
+from more.world.blocks import SHAPES, BlockShape, mesh_obj_text
 from more.world.bullet import connect, p
 from more.world.config import SimConfig
 from more.world.gripper import Gripper
@@ -115,7 +115,7 @@ class World(Motions):
         resized blocks). Returns the settling steps spent."""
         self._reset_physics()
         if shapes is None:
-            shapes = [shape_from_file_name(o.shape) for o in case.objects]
+            shapes = [o.geometry for o in case.objects]
         elif len(shapes) != len(case.objects):
             raise ValueError(f"{len(shapes)} shapes for the {len(case.objects)} objects of case {case.name!r}")
         self.blocks = [_Block(-1, shape, tuple(int(round(255 * v)) for v in o.rgb))
@@ -156,7 +156,7 @@ class World(Motions):
         # generated from ``blocks`` (no asset files shipped) into a per-process folder.
         if self._asset_dir is None:
             self._asset_dir = tempfile.mkdtemp(prefix="more-blocks-")
-        nominal = shape == shape_from_file_name(shape.name)
+        nominal = shape == SHAPES.get(shape.name)
         stem = shape.name if nominal else f"{shape.name}-{zlib.crc32(repr(shape.parts).encode()):08x}"
         path = os.path.join(self._asset_dir, f"{stem}.obj")
         if not os.path.exists(path):
