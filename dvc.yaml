@@ -754,6 +754,7 @@ stages:
         - more/robot
         - pipelines/real_eval.py
         - conf/real_eval.yaml
+        - conf/perception
         - conf/robot
         - conf/planner
         - conf/cases
@@ -774,6 +775,76 @@ stages:
         - runs/real_eval/${key}/perception.json:
             cache: false
 
+  novel_eval:
+    # The robot stage among objects the planner has never seen (Table IV): the novel suite through
+    # robot=sim_real, planning on the true shapes, on prisms reconstructed from the frame, or on the
+    # six-shape perception (profile novel.runs).
+    foreach: ${novel.runs}
+    do:
+      cmd: >-
+        python -m pipelines.real_eval planner=${item.planner} planner.budget=${item.budget} robot=sim_real
+        perception=${item.perception} grasp@grasp.execution=${grasp.execution} grasp@grasp.planning=${grasp.planning}
+        cases=${novel.suite} limit=${novel.cases} trials=${novel.trials} seed=${seed}
+        record=${item.record} episode.max_actions=${episode.max_actions}
+        out=runs/novel/${item.perception}/${item.planner}-${item.budget} device=${device}
+      params:
+        - device
+        - grasp
+        - episode.max_actions
+        - novel.suite
+        - novel.cases
+        - novel.trials
+        - seed
+      deps:
+        - runs/train_gpn/model.pt
+        - more/learning/gpn
+        - runs/train_ppn/stage2/model.pt
+        - more/__init__.py
+        - more/infra
+        - more/world
+        - pipelines/__init__.py
+        - more/search
+        - more/viz
+        - more/planning
+        - more/evaluation/__init__.py
+        - more/evaluation/episode.py
+        - more/evaluation/metrics.py
+        - more/evaluation/trials.py
+        - pipelines/compose.py
+        - pipelines/play.py
+        - conf/sim
+        - conf/episode
+        - conf/grasp
+        - more/learning/__init__.py
+        - more/learning/backbone.py
+        - more/learning/checkpoint.py
+        - more/learning/ppn
+        - more/evaluation/trials.py
+        - more/evaluation/metrics.py
+        - more/robot
+        - pipelines/real_eval.py
+        - conf/real_eval.yaml
+        - conf/perception
+        - conf/robot
+        - conf/planner
+        - conf/cases
+      outs:
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/episodes.csv:
+            cache: false
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/episodes.jsonl:
+            cache: false
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/summary.csv:
+            cache: false
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.csv:
+            cache: false
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.jsonl:
+            cache: false
+      metrics:
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/summary.json:
+            cache: false
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.json:
+            cache: false
+
   report:
     cmd: python -m reports.build out=reports/out
     params:
@@ -786,6 +857,7 @@ stages:
       - runs/ablate
       - runs/ablation.csv
       - runs/real_eval
+      - runs/novel
       - runs/lifelong/rounds.csv
       - runs/train_ppn/stage2/model.pt
       - runs/demo
@@ -800,6 +872,7 @@ stages:
       - reports/fig_ppn_io.py
       - reports/fig_ppn_labels.py
       - reports/fig_tree.py
+      - reports/novel.py
       - reports/paper.py
       - reports/plotting.py
       - reports/tables.py

@@ -55,6 +55,26 @@ real_eval:
   cases: 6
   trials: 1
   record: none
+novel:
+  suite: novel_hard
+  cases: 3
+  trials: 1
+  runs:
+    more-truth:
+      planner: more
+      budget: 10
+      perception: truth
+      record: none
+    more-reconstruct:
+      planner: more
+      budget: 10
+      perception: reconstruct
+      record: first
+    more-library:
+      planner: more
+      budget: 10
+      perception: library
+      record: none
 demo:
   budget: 10
 lifelong:

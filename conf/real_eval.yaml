@@ -10,30 +10,14 @@ defaults:
   - planner: more
   - cases: hard         # the profile's real_eval.suite (tests/test_pipeline.py checks they agree)
   - robot: sim_real
+  - perception: library   # library (the six block models) | reconstruct (prisms from the frame) | truth (sim_real's hidden truth)
   - _self_
 
 trials: ${real_eval.trials}
 limit: ${real_eval.cases}   # the paper's robot evaluation: six hard cases
 seed: 0
 record: ${real_eval.record}   # first (trial of each case) | all | none
-perception:
-  _target_: more.robot.perception.PerceptionConfig
-  margin: 0.06
-  min_height: 0.02
-  top_height: 0.035
-  gain: [0.6, 1.1]
-  max_color_distance: 30.0
-  yaw_step: 0.17453292519943295   # 10 deg
-  min_area: 100
-  outside_weight: 1.0
-  min_fit: 0.6
-  single_fit: 0.85
-  peaks: 3
-  branch: 3
-  branch_levels: 2
-  block_cost: 40.0
-  edge_weight: 1.0
-out: runs/manual/real_eval/${cases.suite}/${planner.name}-${planner.budget}   # hand runs; the stages: runs/real_eval/
+out: runs/manual/real_eval/${cases.suite}/${planner.name}-${planner.budget}   # hand runs; the stages: runs/real_eval/ (runs/novel/<perception>/)
 device: auto          # auto (CUDA when present) | cpu | cuda: every network this run trains or queries
 resume: true          # false: start afresh (an old resume log of other settings is moved aside, never mixed)
 

@@ -21,6 +21,7 @@ table2:
 ablation: runs/ablation.csv
 ablate: runs/ablate              # the ablation's runs (the grasp evaluators: grasp-<execution>-<planning>/)
 real_eval: runs/real_eval        # Table III: the robot stage's runs (<planner>-<budget>/)
+novel: runs/novel                # Table IV: the novel-object runs (<perception>/<planner>-<budget>/)
 lifelong: runs/lifelong/rounds.csv   # the lifelong rounds (lifelong_rounds stage)
 push_data: runs/push_data
 ppn: runs/train_ppn/stage2

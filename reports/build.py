@@ -3,7 +3,8 @@
 
 Writes into ``out``: ``REPORT.md`` (tables with the paper's rows next to ours, the issue's targets,
 provenance, links to every figure), ``table1.md``, ``table2.md``, ``table3.md`` (once the robot
-stage has runs), ``ablation.md``, ``lifelong.md`` (once the lifelong rounds ran) and the figures
+stage has runs), ``table4.md`` (once the novel-object runs exist),
+``ablation.md``, ``lifelong.md`` (once the lifelong rounds ran) and the figures
 ``fig_actions_per_case.png``, ``fig_time_per_case.png``, ``fig_ablation.png``, ``fig_ppn_io.png``,
 ``fig_tree.png``, ``fig_ppn_labels.png``. Nothing is rerun except one search for the tree figure
 and one PPN forward for the PPN figure.
@@ -28,6 +29,7 @@ from more.evaluation.results import best_grasp, find_runs, grasp_table
 from more.infra.atomic import write_text
 from pipelines.compose import case_suite
 from reports import fig_ablation, fig_per_case, fig_ppn_io, fig_ppn_labels, fig_tree, paper
+from reports.novel import novel_checks, novel_markdown, novel_table
 from reports.tables import (
     frame_markdown,
     lifelong_markdown,
@@ -79,6 +81,7 @@ def build(cfg: DictConfig) -> Path:
     md += _table_section(cfg.table1, evaluate, paper.TABLE_I, "Table I", "hard", out, figures=True)
     md += _table_section(cfg.table2, evaluate, paper.TABLE_II, "Table II", "simple", out, figures=False)
     md += _real_section(Path(cfg.real_eval), evaluate / cfg.table1.suite, out)
+    md += _novel_section(Path(cfg.novel), out)
     md += _targets(evaluate / cfg.table1.suite)
     md += _ablation(Path(cfg.ablation), out)
     md += _grasp(evaluate, Path(cfg.ablate), (grasp["execution"], grasp["planning"]),
@@ -137,6 +140,22 @@ def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
              to_markdown(pd.DataFrame(_checks(real_checks(real_dir, sim_suite)),
                                       columns=["target (issue 7)", "met", "ours"]))]
     return lines + [""]
+
+
+def _novel_section(root: Path, out: Path) -> list[str]:
+    head = f"## Table IV: objects the planner has never seen (ours: `{root}`, beyond the paper)\n"
+    table = novel_table(root)
+    if table is None:
+        return [head, f"No novel-object runs in `{root}` (the `novel_eval` stage).\n"]
+    text = novel_markdown(table)
+    write_text(out / "table4.md", text)
+    return [head, "The novel suite's first cases (prisms outside the six block shapes: random convex polygons, "
+            "L, T and notched bars, cylinders and ellipses) through `robot=sim_real`. Each planner plans on the "
+            "true shapes (an upper bound), on prisms reconstructed from the frame (`perception=reconstruct`, no "
+            "object models), or on the six-shape perception (`perception=library`, today's robot stage). Time = "
+            "planning only; IoU, height and pose (footprint centroid) errors are medians over every matched object "
+            "of every frame. No such row in the paper: MORE, like MCTS, needs each object's model.\n", text,
+            to_markdown(pd.DataFrame(_checks(novel_checks(root)), columns=["target (issue 31)", "met", "ours"])), ""]
 
 
 def _ablation(path: Path, out: Path) -> list[str]:

@@ -56,6 +56,14 @@ real_eval:              # the robot stage (robot=sim_real): MORE-10, MCTS-10, PP
   cases: 6              # the paper's robot evaluation: six cases
   trials: 1             # paper: 3 per case
   record: none
+novel:                  # the robot stage on objects the planner has never seen (Table IV): the novel suite's
+  suite: novel_hard     # first cases through robot=sim_real, each planner under three perceptions
+  cases: 3
+  trials: 1
+  runs:                 # dvc.yaml's novel_eval@<key>: out runs/novel/<perception>/<planner>-<budget>
+    more-truth: {planner: more, budget: 10, perception: truth, record: none}          # the true shapes: upper bound
+    more-reconstruct: {planner: more, budget: 10, perception: reconstruct, record: first}   # prisms from the frame
+    more-library: {planner: more, budget: 10, perception: library, record: none}      # the six-shape baseline
 demo:
   budget: 10
 lifelong:               # the interleaving loop after round 0 (collect_push + train_ppn): pipelines/lifelong.py

@@ -20,6 +20,16 @@ ablate:
   depth_budgets: [10, 20, 50]
 real_eval:
   trials: 5
+novel:                  # every novel hard case, MORE-10, MCTS-10 and the PPN under each perception
+  cases: 22
+  trials: 3
+  runs:
+    mcts-truth: {planner: mcts, budget: 10, perception: truth, record: none}
+    mcts-reconstruct: {planner: mcts, budget: 10, perception: reconstruct, record: none}
+    mcts-library: {planner: mcts, budget: 10, perception: library, record: none}
+    ppn-truth: {planner: ppn, budget: 0, perception: truth, record: none}
+    ppn-reconstruct: {planner: ppn, budget: 0, perception: reconstruct, record: none}
+    ppn-library: {planner: ppn, budget: 0, perception: library, record: none}
 lifelong:               # three rounds, each evaluated with 5 trials
   eval_trials: 5
   rounds:

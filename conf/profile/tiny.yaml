@@ -33,6 +33,12 @@ ablate:
   grasp_budget: 3
 real_eval:
   cases: 1
+novel:
+  cases: 1
+  runs:
+    more-truth: {budget: 3}
+    more-reconstruct: {budget: 3}
+    more-library: {budget: 3}
 lifelong:
   arrangements: 1
   switches: "[0,1]"

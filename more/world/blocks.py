@@ -155,7 +155,8 @@ TARGET_RGB = PALETTE[0]
 """Blue marks the target."""
 
 
-def outline_of(parts: Sequence[Sequence[tuple[float, float]]], resolution: float = 1e-4) -> tuple[tuple[float, float], ...]:
+def outline_of(parts: Sequence[Sequence[tuple[float, float]]],
+               resolution: float = 1e-4) -> tuple[tuple[float, float], ...]:
     """The outline of the union of convex ``parts`` (metres) as one counter-clockwise polygon, traced
     on a ``resolution`` grid (so exact to about it): what the heightmap draws of a non-convex block.
     The parts must touch (one connected footprint)."""

@@ -186,7 +186,8 @@ def _parse_shape(tokens: list[str], where: str, declared: dict[str, BlockShape])
     if not _NAME.match(name) or name.endswith(".urdf"):
         raise CaseError(f"{where}: shape name {name!r}: a letter, then letters, digits, '_' or '-'")
     if name in SHAPES or name in declared:
-        raise CaseError(f"{where}: shape name {name!r} is taken ({'a library shape' if name in SHAPES else 'declared before'})")
+        taken = "a library shape" if name in SHAPES else "declared before"
+        raise CaseError(f"{where}: shape name {name!r} is taken ({taken})")
     try:
         height = float(tokens[2])
     except ValueError:
@@ -204,7 +205,8 @@ def _parse_shape(tokens: list[str], where: str, declared: dict[str, BlockShape])
         if len(group) % 2:
             raise CaseError(f"{label}: {len(group)} coordinates, an odd count (x y pairs)")
         if not PART_VERTICES[0] <= len(group) // 2 <= PART_VERTICES[1]:
-            raise CaseError(f"{label}: {len(group) // 2} vertices (a part has {PART_VERTICES[0]} to {PART_VERTICES[1]})")
+            lo, hi = PART_VERTICES
+            raise CaseError(f"{label}: {len(group) // 2} vertices (a part has {lo} to {hi})")
         try:
             q = [float(t) for t in group]
         except ValueError:
