@@ -8,7 +8,7 @@ physical line from 1.
 
 An object of a shape outside the library (``blocks.SHAPES``) is declared first on its own line,
 ``shape NAME HEIGHT x1 y1 x2 y2 ... [/ x1 y1 ...]``: a prism ``HEIGHT`` metres tall whose footprint is
-the union of the convex polygons given (object frame, metres, ``/`` between parts, 3 to 16 vertices
+the union of the convex polygons given (object frame, metres, ``/`` between parts, 3 to 32 vertices
 each); object lines after it name it by ``NAME`` (no ``.urdf``). ``dumps`` writes the declarations of
 a case's own shapes before its objects.
 Generated cases come from ``more.world.arrangements`` and ``more.world.novel``.
@@ -46,7 +46,7 @@ HEIGHT_LIMITS = (0.01, 0.15)
 """Accepted heights of a declared shape, metres."""
 SIZE_LIMIT = 0.15
 """A declared shape's vertices lie within this distance of its origin, metres."""
-PART_VERTICES = (3, 16)
+PART_VERTICES = (3, 32)
 """Vertices of each convex part of a declared shape, at least and at most."""
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*$")
 

@@ -26,7 +26,7 @@ from more.infra.fanout import Fanout
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import MARGIN, _Crowded, _in_disc, _inside, _retry, _yaw
 from more.world.blocks import CYLINDER_RADIUS, PALETTE, BlockShape, custom_shape
-from more.world.cases import PART_VERTICES, Case, CaseObject, ccw, load_dir, save
+from more.world.cases import Case, CaseObject, ccw, load_dir, save
 from more.world.footprints import distance, footprint_distance, parts_at, radius, soup
 from more.world.suites import GENERATOR_VERSION, adversarial_filter
 from more.world.workspace import WORKSPACE
@@ -42,8 +42,8 @@ MIN_WIDTH = 0.018
 """Smallest narrowest width of a novel footprint, metres."""
 AREAS = (6e-4, 5e-3)
 """Footprint areas of novel shapes, m^2 (the paper's half-cube has 10 cm^2, its rect 40.5 cm^2)."""
-ROUND_SIDES = min(24, PART_VERTICES[1])
-"""Sides of a cylinder's or an ellipse's polygon: 24, unless the case format allows fewer per part."""
+ROUND_SIDES = 24
+"""Sides of a cylinder's or an ellipse's polygon (at most ``cases.PART_VERTICES[1]``)."""
 NOVEL_VERSION = 1
 """Bump when the novel shapes or their packing change, so cached novel suites are regenerated."""
 MAX_OBJECTS = len(PALETTE)
@@ -59,6 +59,8 @@ _RING = 4  # the first neighbours slide against the target itself (generate_adve
 _NEAR = 0.01  # bounding-circle gap (m) below which exact polygon distances are computed
 _ATTEMPTS = 200  # rays tried per object before a layout is abandoned
 _CONTACT_TOL = 1e-4  # a sliding object stops within this distance (m) above its gap
+_CHOICES = 4  # placements found per neighbour; the one that hems in most of the target's outline is kept
+_ENCLOSE = 0.01  # an outline point this close (m) to a neighbour is hemmed in (Packing.enclosed)
 _CENTRE_INSET = 0.002  # the area centroid lies this far (m) inside the footprint
 _SALT = 7253  # keeps novel cases' random streams apart from the other generators' (seed, index)
 
@@ -225,12 +227,15 @@ def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius:
     """``n_objects`` (1 to ``MAX_OBJECTS``) novel prisms ``n0``, ``n1``... of random kinds packed tight
     round the target ``n0``, which stands within ``target_radius`` (m) of the workspace centre, as in
     ``arrangements.generate_adversarial``: each neighbour slides in along a ray from the target until
-    it is 1-4 mm from what is placed, the first ``_RING`` of them against the target itself. Upright
+    it is 1-4 mm from what is placed, the first ``_RING`` of them against the target itself; of
+    ``_CHOICES`` such placements (rays in its own angular sector first, random yaws) the one that brings
+    most of the target's outline within 1 cm of a neighbour is kept (pressed flat against it). Upright
     at half their height plus 1 mm, random yaw, footprints ``margin`` m inside the workspace; the
     target blue, the others distinct palette colours. A layout that finds no room or that ``accept``
     rejects is redrawn from ``rng``; ``RuntimeError`` after ``max_tries``."""
     if not 1 <= n_objects <= MAX_OBJECTS:
         raise ValueError(f"n_objects must be 1 to {MAX_OBJECTS} (one palette colour each), got {n_objects}")
+
     def build() -> Case:
         kinds = rng.choice(NOVEL_KINDS, size=n_objects)
         shapes = [novel_shape(rng, str(k), f"n{i}") for i, k in enumerate(kinds)]
@@ -239,18 +244,30 @@ def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius:
         if not _inside(target, margin):
             raise _Crowded
         placed = [target]
+        samples = _outline_points(target.shape, target.x, target.y, target.yaw)
+        covered = np.zeros(len(samples), bool)
         sectors = rng.permutation(max(n_objects - 1, 1))
         for i, (shape, r) in enumerate(zip(shapes[1:], radii[1:], strict=True)):
             gap = float(rng.uniform(*_GAPS))
+            best: tuple[int, _Obj, np.ndarray] | None = None
+            found = 0
             for attempt in range(_ATTEMPTS):
                 turn = (sectors[i] + rng.random()) / len(sectors) if attempt < 5 else rng.random()
                 cand = _slide_in(placed, shape, r, 2 * math.pi * turn, _yaw(rng), gap)
-                if (cand is not None and _inside(cand, margin)
-                        and (i >= _RING or _clearance(cand, [target]) < gap + _CONTACT_TOL)):
-                    placed.append(cand)
+                if (cand is None or not _inside(cand, margin)
+                        or (i < _RING and _clearance(cand, [target]) >= gap + _CONTACT_TOL)):
+                    continue
+                near = _point_distances(samples, cand.parts) <= _ENCLOSE
+                gain = int((near & ~covered).sum())
+                if best is None or gain > best[0]:
+                    best = (gain, cand, near)
+                found += 1
+                if found == _CHOICES:
                     break
-            else:
+            if best is None:
                 raise _Crowded
+            placed.append(best[1])
+            covered |= best[2]
         others = rng.permutation(np.arange(1, len(PALETTE)))
         colours = [0, *others[: n_objects - 1].tolist()]
         return Case(tuple(CaseObject(p.shape.name, tuple(c / 255 for c in PALETTE[k]),
@@ -290,11 +307,16 @@ def _generate_one(gen: _Generator, index: int) -> Case:
     return novel_case(gen.seed, index, accept=gen.accept)
 
 
-def novel_suite(seed: int, n_cases: int, folder: str | os.PathLike[str], workers: int | None = None) -> list[Case]:
+def novel_suite(seed: int, n_cases: int | None = None, folder: str | os.PathLike[str] | None = None,
+                workers: int | None = None, *, n: int | None = None) -> list[Case]:
     """``n_cases`` novel cases (``novel_case``), each filtered by ``suites.adversarial_filter`` with the
     analytic grasp (a rejected layout is redrawn from the case's own generator, so case i depends on
     (seed, i) alone), generated on ``workers`` local processes (None: one per CPU). Written to
-    ``folder`` with a manifest; a folder already holding this suite, or more cases of it, is read back."""
+    ``folder`` with a manifest; a folder already holding this suite, or more cases of it, is read back.
+    ``n`` is ``n_cases`` under the name ``conf/cases`` nodes give a suite's size (``suites.suite``)."""
+    if (n_cases is None) == (n is None) or folder is None:
+        raise TypeError("novel_suite needs a folder and one case count: n_cases or n")
+    n_cases = int(n_cases if n_cases is not None else n)
     out = Path(folder)
     manifest = {"seed": seed, "novel": n_cases, "generator": GENERATOR_VERSION, "novel_generator": NOVEL_VERSION}
     mpath = out / "manifest.json"
@@ -343,18 +365,23 @@ def _point_distances(points: np.ndarray, parts: list[np.ndarray]) -> np.ndarray:
     return best
 
 
-def packing(case: Case, near: float = 0.01, around: float = 0.02, step: float = 5e-4) -> Packing:
-    """The target's ``Packing`` in ``case`` as laid out (upright footprints), its outline sampled
-    every ``step`` metres."""
-    t = case.target
-    outline = np.asarray(t.geometry.footprint, float)
-    c, s = math.cos(t.euler[2]), math.sin(t.euler[2])
-    outline = outline @ np.array([[c, s], [-s, c]]) + t.position[:2]
+def _outline_points(shape: BlockShape, x: float, y: float, yaw: float, step: float = 5e-4) -> np.ndarray:
+    """Points every ``step`` metres along the outline of ``shape`` standing at (x, y) turned by ``yaw``."""
+    outline = np.asarray(shape.footprint, float)
+    c, s = math.cos(yaw), math.sin(yaw)
+    outline = outline @ np.array([[c, s], [-s, c]]) + (x, y)
     samples = []
     for a, b in zip(outline, np.roll(outline, -1, axis=0), strict=True):
         k = max(1, int(math.ceil(np.linalg.norm(b - a) / step)))
         samples.append(a + (b - a) * (np.arange(k) / k)[:, None])
-    points = np.concatenate(samples)
+    return np.concatenate(samples)
+
+
+def packing(case: Case, near: float = 0.01, around: float = 0.02, step: float = 5e-4) -> Packing:
+    """The target's ``Packing`` in ``case`` as laid out (upright footprints), its outline sampled
+    every ``step`` metres."""
+    t = case.target
+    points = _outline_points(t.geometry, t.position[0], t.position[1], t.euler[2], step)
     others = [o for i, o in enumerate(case.objects) if i != case.target_index]
     parts = [q for o in others for q in parts_at(o.geometry, o.position[0], o.position[1], o.euler[2])]
     enclosed = float((_point_distances(points, parts) <= near).mean()) if parts else 0.0
