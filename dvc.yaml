@@ -828,21 +828,8 @@ stages:
         - conf/robot
         - conf/planner
         - conf/cases
-      outs:
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/episodes.csv:
-            cache: false
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/episodes.jsonl:
-            cache: false
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/summary.csv:
-            cache: false
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.csv:
-            cache: false
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.jsonl:
-            cache: false
-      metrics:
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/summary.json:
-            cache: false
-        - runs/novel/${item.perception}/${item.planner}-${item.budget}/perception.json:
+      outs:   # the whole folder: its recordings (record=first) are named by case
+        - runs/novel/${item.perception}/${item.planner}-${item.budget}:
             cache: false
 
   report:

@@ -4,6 +4,7 @@
         trials=1 seed=0 out=<dir> [record=first|all|none] [robot/perturbation=none]
     python -m pipelines.real_eval planner=mcts planner.budget=10   # the report's robot-stage MCTS-10 row, by hand
     python -m pipelines.real_eval robot=ur5e robot.dry_run=false robot.host=<ip> robot.calibration=<file>
+    python -m pipelines.real_eval perception=reconstruct cases=novel_hard limit=3   # a Table IV row, by hand
 
 Writes episodes.csv and summary.csv (as pipelines.evaluate; plan_s holds planning only),
 perception.csv and perception.json (pose errors against the hidden truth, sim_real only). Defaults

@@ -61,7 +61,7 @@ def test_footprint_helpers_take_a_declared_shape():
     ("shape sq 0.005 0 0 0.02 0 0.02 0.02", "height"),
     ("shape sq 0.05 0 0 0.02 0 0.02 x", "not a number"),
     ("shape sq 0.05 0 0 0.02 0 0.01 0.005 0.02 0.02 0 0.02", "not convex"),
-    ("shape star 0.05 0.0300 0.0000 -0.0243 0.0176 0.0093 -0.0285 0.0093 0.0285 -0.0243 -0.0176", "cross"),  # a pentagram: every turn one way, twice round
+    ("shape star 0.05 0.0300 0.0000 -0.0243 0.0176 0.0093 -0.0285 0.0093 0.0285 -0.0243 -0.0176", "cross"),
     ("shape sq 0.05 0 0 0.3 0 0.3 0.3", "from the shape's origin"),
     ("shape cube 0.05 0 0 0.02 0 0.02 0.02", "taken"),
     ("shape 9x 0.05 0 0 0.02 0 0.02 0.02", "a letter"),

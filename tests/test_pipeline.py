@@ -69,6 +69,11 @@ def test_profiles_scale_as_documented():
     assert paper["train_ppn"]["model"] == "ppn_paper" and paper["evaluate"]["budgets"] == [10, 20, 50]
     assert (default["real_eval"]["cases"], default["real_eval"]["trials"], full["real_eval"]["trials"]) == (6, 1, 5)
     assert tiny["real_eval"]["cases"] < default["real_eval"]["cases"]
+    # Table IV: MORE-10 under the three perceptions by default; full adds MCTS-10 and the PPN on every novel case
+    runs = {p["profile_name"]: p["novel"]["runs"] for p in (tiny, default, full)}
+    assert {r["perception"] for r in runs["default"].values()} == {"truth", "reconstruct", "library"}
+    assert {r["planner"] for r in runs["default"].values()} == {"more"} and len(runs["full"]) == 9
+    assert tiny["novel"]["cases"] < default["novel"]["cases"] < full["novel"]["cases"] == 22
     # CI plays what the report plays: the default's grasp evaluators, fewer actions per episode
     assert tiny["grasp"] == default["grasp"] == {"execution": "gpn_checked", "planning": "gpn_checked"}
     assert tiny["episode"]["max_actions"] < default["episode"]["max_actions"] == 15
@@ -101,7 +106,8 @@ def test_every_stage_command_composes_with_its_config():
     expected = {"collect_grasp", "train_gpn", "collect_push", "train_ppn_stage1", "train_ppn_stage2", "ablate",
                 "report", "evaluate_mcts@hard-50", "evaluate_more@simple-10", "evaluate_ppn@hard",
                 "ablate_train@0.25", "ablate_more@0.25-10", "demo@more", "real_eval@more-10",
-                "real_eval@ppn-0", "lifelong@1", "lifelong_rounds"}
+                "real_eval@ppn-0", "lifelong@1", "lifelong_rounds", "novel_eval@more-reconstruct",
+                "novel_eval@more-library", "novel_eval@more-truth"}
     ablate = OmegaConf.load(ROOT / "params.yaml").ablate  # the default profile runs no depth ablation, tiny does
     expected |= {f"ablate_depth@{d}-{b}" for d in ablate.depths for b in ablate.depth_budgets}
     assert expected <= set(commands)
@@ -128,6 +134,10 @@ def test_every_stage_command_composes_with_its_config():
             if name == "lifelong_rounds":
                 assert cfg.table.last == 1 and cfg.table.out == "runs/lifelong/rounds.csv"
                 assert cfg.round0.eval == "runs/evaluate/hard/more-10"
+            if name == "novel_eval@more-reconstruct":
+                assert cfg.perception._target_ == "more.robot.reconstruct.ReconstructionConfig"
+                assert cfg.cases.suite == "novel_hard" and cfg.limit == 3 and cfg.record == "first"
+                assert cfg.out == "runs/novel/reconstruct/more-10"
             if name == "real_eval@mcts-10":
                 assert cfg.planner.name == "mcts" and cfg.planner.budget == 10 and cfg.limit == 6
                 assert cfg.robot._target_.endswith("SimRealRobot") and cfg.out == "runs/real_eval/mcts-10"
@@ -171,7 +181,8 @@ DEFAULTS = {
 WHERE = {"ray.address"}
 STAGE_KNOBS = {("ablate_more", "trials"), ("ablate_more", "cases"), ("ablate_depth", "trials"),
                ("ablate_depth", "cases"), ("ablate_grasp", "trials"), ("ablate_grasp", "planner.budget"),
-               ("ablate", "main_runs"), ("lifelong_rounds", "table.last")}
+               ("ablate", "main_runs"), ("lifelong_rounds", "table.last"),
+               ("novel_eval", "cases"), ("novel_eval", "limit"), ("novel_eval", "trials")}  # Table IV's suite
 
 
 @cache
@@ -459,6 +470,12 @@ def test_tiny_profile_runs_the_whole_pipeline(tiny, tmp_path):
     assert (rounds["cases"] == 1).all() and (rounds["eval"] == "MORE-3").all()
     assert "## Lifelong rounds" in report and "| 1 | MORE-10 | 1 |" in report and "| 0 | MCTS-20 | 4 |" in report
     assert (out / "lifelong.md").is_file()
+    table4 = (out / "table4.md").read_text()  # the novel objects fed Table IV, each perception a row
+    assert all(f"| {p} | MORE-3 |" in table4 for p in ("truth", "reconstruct", "library")), table4
+    (recording,) = (project / "runs" / "novel" / "reconstruct" / "more-3").glob("*.rrd")
+    from rerun.chunk import RrdReader  # noqa: PLC0415
+    entities = {c.entity_path.lstrip("/") for c in RrdReader(recording).stream()}
+    assert {"world/blocks/1", "world/truth", "world/truth/blocks/1"} <= entities, sorted(entities)
     status = tiny.dvc("status")
     assert status.returncode == 0 and "up to date" in status.stdout, status.stdout
     metrics = tiny.dvc("metrics", "show")

@@ -9,6 +9,7 @@ exists in collision.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -176,11 +177,25 @@ def outline_of(parts: Sequence[Sequence[tuple[float, float]]],
     return tuple((float(a), float(b)) for a, b in poly)
 
 
+def _distinct(part: Sequence[tuple[float, float]], tolerance: float = 1e-7) -> tuple[tuple[float, float], ...]:
+    """A polygon's vertices without repeats (one within ``tolerance`` of the one before it, cyclically):
+    a zero-length edge has no direction, which the footprint distances divide by."""
+    out: list[tuple[float, float]] = []
+    for x, y in part:
+        if not out or math.hypot(x - out[-1][0], y - out[-1][1]) > tolerance:
+            out.append((float(x), float(y)))
+    while len(out) > 1 and math.hypot(out[0][0] - out[-1][0], out[0][1] - out[-1][1]) <= tolerance:
+        out.pop()
+    if len(out) < 3:
+        raise ValueError(f"a part of {len(out)} distinct vertices: {list(part)}")
+    return tuple(out)
+
+
 def custom_shape(name: str, parts: Sequence[Sequence[tuple[float, float]]], height: float) -> BlockShape:
     """A prism of one's own (a case file's ``shape`` line, a generated novel object): convex CCW
     ``parts`` (object frame, metres), ``height`` metres, collision from a mesh per part; several parts
     get their union's outline (``outline_of``)."""
-    parts = tuple(tuple((float(x), float(y)) for x, y in part) for part in parts)
+    parts = tuple(_distinct(part) for part in parts)
     outline = outline_of(parts) if len(parts) > 1 else None
     return BlockShape(name, parts, float(height), "mesh", outline)
 
