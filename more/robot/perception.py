@@ -30,7 +30,7 @@ from functools import lru_cache
 import cv2
 import numpy as np
 
-from more.world.arrangements import REST_Z
+from more.world.arrangements import REST_Z, rest_z
 from more.world.blocks import GENERATED_SHAPES, PALETTE, SHAPES, TARGET_RGB, BlockShape
 from more.world.camera import Camera
 from more.world.cases import Case, CaseObject
@@ -166,8 +166,8 @@ def to_case(detections: list[Detection], name: str) -> Case:
     label) and the order the push sampler visits blocks in. The generated arrangements the PPN learns
     from list the target's neighbours first; nearest-first keeps the belief's masks like those.
     """
-    objs = [CaseObject(d.shape, tuple(c / 255 for c in d.rgb), (d.x, d.y, d.geometry.height / 2), (0.0, 0.0, d.yaw),
-                       d.block) for d in detections]
+    objs = [CaseObject(d.shape, tuple(c / 255 for c in d.rgb), (d.x, d.y, rest_z(d.geometry.height)),
+                       (0.0, 0.0, d.yaw), d.block) for d in detections]
     targets = [k for k, d in enumerate(detections) if d.is_target]
     if targets:
         t = objs[targets[0]]

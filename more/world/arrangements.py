@@ -15,8 +15,15 @@ from more.world.cases import Case, CaseObject
 from more.world.footprints import RADIUS, distance, parts_at, soup
 from more.world.workspace import WORKSPACE
 
-REST_Z = BLOCK_HEIGHT / 2 + 0.001
-"""Centre height of a generated upright block, metres: half height plus 1 mm, as in the paper cases."""
+
+def rest_z(height: float) -> float:
+    """Centre height of an upright prism ``height`` tall set on the table, metres: half its height plus
+    1 mm, as in the paper cases (the simulator settles it from there)."""
+    return height / 2 + 0.001
+
+
+REST_Z = rest_z(BLOCK_HEIGHT)
+"""Centre height of a generated upright block, metres."""
 MARGIN = 0.03
 """Default distance, metres, that generated footprints keep from the workspace edge."""
 

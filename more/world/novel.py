@@ -24,7 +24,7 @@ import numpy as np
 from more.infra.atomic import write_json
 from more.infra.fanout import Fanout
 from more.world.analytic_grasp import AnalyticGrasp
-from more.world.arrangements import MARGIN, _Crowded, _in_disc, _inside, _retry, _yaw
+from more.world.arrangements import MARGIN, _Crowded, _in_disc, _inside, _retry, _yaw, rest_z
 from more.world.blocks import CYLINDER_RADIUS, PALETTE, BlockShape, custom_shape
 from more.world.cases import Case, CaseObject, ccw, load_dir, save
 from more.world.footprints import distance, footprint_distance, parts_at, radius, soup
@@ -271,7 +271,7 @@ def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius:
         others = rng.permutation(np.arange(1, len(PALETTE)))
         colours = [0, *others[: n_objects - 1].tolist()]
         return Case(tuple(CaseObject(p.shape.name, tuple(c / 255 for c in PALETTE[k]),
-                                     (p.x, p.y, p.shape.height / 2 + 0.001), (0.0, 0.0, p.yaw), p.shape)
+                                     (p.x, p.y, rest_z(p.shape.height)), (0.0, 0.0, p.yaw), p.shape)
                           for p, k in zip(placed, colours, strict=True)), name=name)
 
     return _retry(build, accept, max_tries)
