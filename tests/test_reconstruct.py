@@ -8,6 +8,7 @@ import math
 
 import cv2
 import numpy as np
+import pandas as pd
 import pytest
 
 from more.robot.perception import Detection, to_case
@@ -323,3 +324,36 @@ def test_a_push_in_the_reconstructed_belief_moves_objects_as_in_reality():
             assert np.linalg.norm(after[k] - truth[tuple(block.rgb)]) < 0.006, (block.rgb, after[k], truth)
         moved = np.linalg.norm(after - before, axis=1)
         assert moved.min() > 0.02, moved
+
+
+def test_a_target_the_library_cannot_see_is_an_unsolved_trial_the_reconstruction_plays(tmp_path):
+    """A 3 cm tall blue prism: below the library perception's top height (tuned for 4.5 cm blocks), so
+    with ``perception=library`` no target is seen and the trial ends at once, unsolved, reason
+    ``target_unseen`` (no crash, no action); the reconstruction sees it and plays; planning on the
+    truth (``TrueShapes``) too, its perception rows scoring IoU 1 and no height error."""
+    from more.evaluation.episode import TrialSetup  # noqa: PLC0415
+    from more.evaluation.trials import RunLog, TrialPlan  # noqa: PLC0415
+    from more.planning.planners import TreePlanner  # noqa: PLC0415
+    from more.robot.evaluation import evaluate_robot  # noqa: PLC0415
+    from more.robot.perception import PerceptionConfig  # noqa: PLC0415
+    from more.robot.scene import TrueShapes  # noqa: PLC0415
+    from more.search import SearchConfig  # noqa: PLC0415
+    from more.world.analytic_grasp import AnalyticGrasp  # noqa: PLC0415
+    from more.world.config import SimConfig  # noqa: PLC0415
+
+    low = custom_shape("low", [_box(-0.025, 0.025, -0.02, 0.02)], 0.03)
+    case = Case((CaseObject("low", RGB[0], (0.5, 0.0, 0.016), (0, 0, 0.3), low),
+                 CaseObject("cube", RGB[2], (0.56, 0.06, 0.0235), (0, 0, 0))), name="low-target")
+    setup = TrialSetup(TreePlanner(budget=2, search=SearchConfig(budget=2)), SimConfig(), AnalyticGrasp())
+    with SimRealRobot() as robot:
+        played = {}
+        for name, perception in (("library", PerceptionConfig()), ("reconstruct", ReconstructionConfig()),
+                                 ("truth", TrueShapes())):
+            played[name] = evaluate_robot([case], setup, robot, TrialPlan(1, 0, "none"), RunLog(tmp_path / name),
+                                          perception).iloc[0]
+    assert (played["library"]["reason"], played["library"]["num_actions"]) == ("target_unseen", 0)
+    assert played["library"]["completed"] == 0
+    for name in ("reconstruct", "truth"):
+        assert played[name]["reason"] != "target_unseen" and played[name]["num_actions"] >= 1, played[name]
+    rows = pd.read_csv(tmp_path / "truth" / "perception.csv")
+    assert (rows["iou"] > 0.999).all() and (rows["height_error_mm"] < 1e-6).all()

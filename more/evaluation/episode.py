@@ -93,7 +93,8 @@ class Episode:
         completed: 1 when the target was retrieved. num_actions: pushes + grasp attempts.
         plan_s / exec_s / total_s: wall seconds planning, executing and observing in the execution
             world, and in all (after the scene load).
-        reason: ``grasped``, ``target_lost``, ``blowup``, ``no_push`` or ``action_cap``.
+        reason: ``grasped``, ``target_lost``, ``blowup``, ``no_push``, ``action_cap`` or ``target_unseen``
+            (the robot stage's perception found no target at the start: no action is taken).
         decisions: searches run; simulations: transitions they simulated.
         actions: the executed actions, ``p r0 c0 r1 c1`` (push, pixels) or ``g r c i`` (grasp at pixel
             (r, c), orientation i), separated by ``;``.
@@ -148,7 +149,11 @@ def run_episode(setup: TrialSetup, trial: Trial, execution: World, planning: Wor
     faults: list[str] = []  # the push rule's verdict on each executed push (more.world.push_rule)
     reason = "action_cap"
     step = 0
-    for step in range(config.max_actions):
+    # a simulated world always starts with its target on the table; a perceived one may not see it
+    actions = 0 if execution.target_index in execution.outside() else config.max_actions
+    if not actions:
+        reason = "target_unseen"
+    for step in range(actions):
         obs = execution.observe()
         best = grasp.evaluate(obs)
         rec.log_observation(obs, step)
@@ -207,9 +212,10 @@ def run_episode(setup: TrialSetup, trial: Trial, execution: World, planning: Wor
             reason = "target_lost"
             break
     else:
-        step = config.max_actions
-    rec.log_observation(execution.observe(), step + 1)
-    _log_world(rec, execution, step + 1)
+        step = actions
+    if reason != "target_unseen":  # an unseen start has no state to show
+        rec.log_observation(execution.observe(), step + 1)
+        _log_world(rec, execution, step + 1)
     total = time.perf_counter() - t0
     return Episode(case.name, trial.trial, trial.seed, planner.name, planner.budget, int(reason == "grasped"),
                    pushes + attempts,

@@ -112,9 +112,7 @@ class PerceivedScene:
         """Have ``case`` laid out, then perceive it; returns 0 (no simulation steps here)."""
         self.robot.reset(case, self.seed)
         self.rows, self._step, self._name = [], 0, case.name
-        self._perceive()
-        if not any(d.is_target for d in self._detections):
-            raise RuntimeError(f"case {case.name}: the target (blue) is not in the camera's view after reset")
+        self._perceive()  # no target seen: outside() says so, and the episode ends unsolved (target_unseen)
         return 0
 
     def observe(self) -> Observation:
