@@ -32,7 +32,7 @@ export PYTHONPYCACHEPREFIX := $(abspath $(VENV))/pycache
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo repro repro-clock models prune-lock full claim paper-check test test-all bench lint view view-web screenshot readme constraints clean
+.PHONY: setup demo repro repro-clock models prune-lock full claim paper-check novel-check test test-all bench lint view view-web screenshot readme constraints clean
 
 $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
@@ -131,6 +131,15 @@ paper-check: $(CORE)
 		out=$(PAPER_RUNS)/more-10
 	$(PY) -m pipelines.evaluate planner=ppn cases=paper_train trials=1 record=none resume=false out=$(PAPER_RUNS)/ppn-0
 	$(PY) -m reports.paper_check $(PAPER_RUNS) reports/paper_train
+
+# Table IV on all 22 novel hard cases (the default profile plays 3): MORE-10 through the simulated
+# reality under each perception, the pipeline's networks (about 10 min)
+NOVEL_RUNS := runs/manual/novel
+novel-check: $(CORE)
+	for p in truth reconstruct library; do \
+		$(PY) -m pipelines.real_eval planner=more planner.budget=10 perception=$$p cases=novel_hard limit=22 \
+			trials=1 record=none resume=false out=$(NOVEL_RUNS)/$$p/more-10 || exit 1; done
+	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

@@ -321,3 +321,27 @@ def test_paper_check_lists_every_unsolved_case_and_its_ending(tmp_path):
     text = (tmp_path / "out" / "REPORT.md").read_text()
     assert "- PPN: unsolved A (action_cap)" in text and "- MORE-10: unsolved none" in text
     assert "| MORE-10 |" in text and "50.0%" in text
+
+
+def test_novel_table_and_checks_pair_each_perception_with_the_reconstruction(tmp_path):
+    """Table IV (reports/novel.py, ``make novel-check``): a row per perception, and the issue's verdicts
+    judged case by case: MORE-10 on reconstructions 0.5 actions above the truth passes, the library's
+    unsolved case (its 15 actions plus the 15-action cap) makes the reconstruction's fewer actions a pass."""
+    from reports.novel_check import main
+
+    runs = tmp_path / "novel"
+    _write(runs / "truth", "more", 10, [("A", 1, 2, 1, 1.0, "p 1 2 3 4;g 1 2 3"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    _write(runs / "reconstruct", "more", 10, [("A", 1, 3, 1, 1.0, "p 1 2 3 4;g 1 2 3"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    _write(runs / "library", "more", 10, [("A", 0, 15, 0, 1.0, "p 1 2 3 4"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    main(str(runs), str(tmp_path / "out"))
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    assert all(f"| {p} | MORE-10 |" in text for p in ("truth", "reconstruct", "library"))
+    assert "| MORE-10 on reconstructions within +0.5 actions of the true shapes | yes | 2.50 vs 2.00" in text
+    assert "| MORE-10 on reconstructions fewer actions than the six-shape perception | yes | 2.50 vs 16.00" in text
+    assert "- MORE-10 on library: unsolved A (action_cap)" in text
+    _write(runs / "reconstruct2", "more", 10, [("A", 1, 4, 1, 1.0, "g 1 2 3"), ("B", 1, 2, 1, 1.0, "g 1 2 3")])
+    (runs / "reconstruct" / "more-10" / "episodes.csv").write_text(
+        (runs / "reconstruct2" / "more-10" / "episodes.csv").read_text())  # one action more on A: +1.0
+    main(str(runs), str(tmp_path / "out"))
+    assert "| MORE-10 on reconstructions within +0.5 actions of the true shapes | **no** |" in (
+        tmp_path / "out" / "REPORT.md").read_text()
