@@ -16,6 +16,7 @@ import json
 import logging
 import os
 import platform
+from collections.abc import Callable
 from pathlib import Path
 
 import hydra
@@ -127,35 +128,38 @@ def _checks(checks: list[tuple[str, bool | None, str]]) -> list[tuple[str, str, 
     return [(claim, "-" if met is None else "yes" if met else "**no**", numbers) for claim, met, numbers in checks]
 
 
-def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
-    head = f"## Table III: the robot stage (ours: `{real_dir}`, the simulated reality)\n"
-    table = real_table(real_dir)
+def _robot_section(head: str, table: pd.DataFrame | None, missing: str, text: Callable[[pd.DataFrame], str],
+                   out: Path, blurb: str, checks: Callable[[], list], issue: str) -> list[str]:
+    """A robot-stage table (III or IV): ``table`` as ``text`` renders it (also written to ``out``),
+    then its issue's checks; ``missing`` in its place when it has no runs."""
     if table is None:
-        return [head, f"No robot-stage runs in `{real_dir}` (the `real_eval` stage).\n"]
-    text = markdown(table)
-    write_text(out / "table3.md", text)
-    lines = [head, "Time = planning only, as in the paper. Ours: the first cases of the hard suite through "
-             "`robot=sim_real` (perturbed blocks, a miscalibrated noisy RealSense, planning on perceived poses); "
-             "the paper's: 6 real cases (4 simple, 2 hard) on a UR5e.\n", text,
-             to_markdown(pd.DataFrame(_checks(real_checks(real_dir, sim_suite)),
-                                      columns=["target (issue 7)", "met", "ours"]))]
-    return lines + [""]
+        return [head, missing]
+    rendered = text(table)
+    write_text(out, rendered)
+    return [head, blurb, rendered,
+            to_markdown(pd.DataFrame(_checks(checks()), columns=[f"target (issue {issue})", "met", "ours"])), ""]
+
+
+def _real_section(real_dir: Path, sim_suite: Path, out: Path) -> list[str]:
+    return _robot_section(
+        f"## Table III: the robot stage (ours: `{real_dir}`, the simulated reality)\n", real_table(real_dir),
+        f"No robot-stage runs in `{real_dir}` (the `real_eval` stage).\n", markdown, out / "table3.md",
+        "Time = planning only, as in the paper. Ours: the first cases of the hard suite through "
+        "`robot=sim_real` (perturbed blocks, a miscalibrated noisy RealSense, planning on perceived poses); "
+        "the paper's: 6 real cases (4 simple, 2 hard) on a UR5e.\n", lambda: real_checks(real_dir, sim_suite), "7")
 
 
 def _novel_section(root: Path, out: Path) -> list[str]:
-    head = f"## Table IV: objects the planner has never seen (ours: `{root}`, beyond the paper)\n"
-    table = novel_table(root)
-    if table is None:
-        return [head, f"No novel-object runs in `{root}` (the `novel_eval` stage).\n"]
-    text = novel_markdown(table)
-    write_text(out / "table4.md", text)
-    return [head, "The novel suite's first cases (prisms outside the six block shapes: random convex polygons, "
-            "L, T and notched bars, cylinders and ellipses) through `robot=sim_real`. Each planner plans on the "
-            "true shapes (an upper bound), on prisms reconstructed from the frame (`perception=reconstruct`, no "
-            "object models), or on the six-shape perception (`perception=library`, today's robot stage). Time = "
-            "planning only; IoU, height and pose (footprint centroid) errors are medians over every matched object "
-            "of every frame. No such row in the paper: MORE, like MCTS, needs each object's model.\n", text,
-            to_markdown(pd.DataFrame(_checks(novel_checks(root)), columns=["target (issue 31)", "met", "ours"])), ""]
+    return _robot_section(
+        f"## Table IV: objects the planner has never seen (ours: `{root}`, beyond the paper)\n", novel_table(root),
+        f"No novel-object runs in `{root}` (the `novel_eval` stage).\n", novel_markdown, out / "table4.md",
+        "The novel suite's first cases (prisms outside the six block shapes: random convex polygons, "
+        "L, T and notched bars, cylinders and ellipses) through `robot=sim_real`. Each planner plans on the "
+        "true shapes (an upper bound), on prisms reconstructed from the frame (`perception=reconstruct`, no "
+        "object models), or on the six-shape perception (`perception=library`, today's robot stage). Time = "
+        "planning only; IoU, height and pose (footprint centroid) errors are medians over every matched object "
+        "of every frame. No such row in the paper: MORE, like MCTS, needs each object's model.\n",
+        lambda: novel_checks(root), "31")
 
 
 def _ablation(path: Path, out: Path) -> list[str]:

@@ -1,6 +1,9 @@
-"""Shared fixtures: real PyBullet worlds and the paper's case files when ``../shared`` exists."""
+"""Shared fixtures: real PyBullet worlds, small grasp data sets and the paper's case files when
+``../shared`` exists."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
@@ -14,6 +17,16 @@ def world():
     w = World()
     yield w
     w.close()
+
+
+def grasp_data(tmp_path_factory: pytest.TempPathFactory, world: World, name: str, scenes: int, seed: int,
+               trials: int) -> Path:
+    """A folder of ``scenes`` collected grasp scenes of 6 blocks, ``trials`` grasps each (``collect``)."""
+    from more.learning.gpn.data import CollectConfig, collect  # torch: only the tests that need it
+
+    folder = tmp_path_factory.mktemp(name)
+    collect(folder, scenes, seed=seed, config=CollectConfig(objects=6, trials=trials), world=world, progress=False)
+    return folder
 
 
 def paper_files(folder: str) -> list:

@@ -7,8 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from conftest import grasp_data
 
-from more.learning.gpn.data import CollectConfig, collect, iter_shards
+from more.learning.gpn.data import iter_shards
 from more.learning.gpn.evaluator import GPNGrasp
 from more.learning.gpn.net import build_gpn, gpn_input
 from more.learning.gpn.train import load_scenes, passes_post_checks
@@ -43,9 +44,7 @@ def test_a_label_is_kept_only_where_the_fingers_land_on_free_table():
 
 @pytest.fixture(scope="module")
 def data(tmp_path_factory, world):
-    folder = tmp_path_factory.mktemp("grasp-data-checked")
-    collect(folder, 3, seed=5, config=CollectConfig(objects=6, trials=12), world=world, progress=False)
-    return folder
+    return grasp_data(tmp_path_factory, world, "grasp-data-checked", scenes=3, seed=5, trials=12)
 
 
 def test_training_labels_are_weighted_by_the_post_checks(data):

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import torch
+from conftest import grasp_data
 
 from more.learning.checkpoint import CheckpointError, load_checkpoint
 from more.learning.gpn.data import CollectConfig, collect, drop_scene
@@ -26,9 +27,7 @@ SMALL = {"width": 16, "fpn_channels": 32}
 
 @pytest.fixture(scope="module")
 def data(tmp_path_factory, world):
-    folder = tmp_path_factory.mktemp("grasp-data")
-    collect(folder, 8, seed=2, config=CollectConfig(objects=6, trials=8), world=world, progress=False)
-    return folder
+    return grasp_data(tmp_path_factory, world, "grasp-data", scenes=8, seed=2, trials=8)
 
 
 def test_tipped_drops_leave_some_blocks_off_their_base(world):

@@ -38,6 +38,10 @@ class _Placed(NamedTuple):  # a generated block: centre (m), yaw (rad), world fo
     yaw: float
     parts: list[np.ndarray]
 
+    @property
+    def radius(self) -> float:
+        return RADIUS[self.shape]
+
 
 class _Crowded(Exception):
     """A layout attempt found no room for an object; the generator starts a fresh layout."""
@@ -60,10 +64,11 @@ def _place(shape: str, x: float, y: float, yaw: float) -> _Placed:
     return _Placed(shape, float(x), float(y), float(yaw), parts_at(shape, x, y, yaw))
 
 
-def _clearance(cand: _Placed, placed: list[_Placed]) -> float:
+def _clearance(cand: _Placed, placed: Sequence[_Placed]) -> float:
     """Lower bound of the footprint distance from ``cand`` to all of ``placed`` (m), exact when that
-    distance is under ``_NEAR``; bounding circles stand in for far objects."""
-    bounds = [math.hypot(cand.x - p.x, cand.y - p.y) - RADIUS[cand.shape] - RADIUS[p.shape] for p in placed]
+    distance is under ``_NEAR``; bounding circles stand in for far objects. Any placed objects with
+    ``x``, ``y``, ``parts`` and a bounding ``radius`` will do (``more.world.novel``'s too)."""
+    bounds = [math.hypot(cand.x - p.x, cand.y - p.y) - cand.radius - p.radius for p in placed]
     near = [p for p, lb in zip(placed, bounds, strict=True) if lb < _NEAR]
     far = min((lb for lb in bounds if lb >= _NEAR), default=math.inf)
     if not near:

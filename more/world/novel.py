@@ -21,14 +21,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from more.infra.atomic import write_json
 from more.infra.fanout import Fanout
 from more.world.analytic_grasp import AnalyticGrasp
-from more.world.arrangements import MARGIN, _Crowded, _in_disc, _inside, _retry, _yaw, rest_z
+from more.world.arrangements import MARGIN, _clearance, _Crowded, _in_disc, _inside, _retry, _yaw, rest_z
 from more.world.blocks import CYLINDER_RADIUS, PALETTE, BlockShape, custom_shape
-from more.world.cases import Case, CaseObject, ccw, load_dir, save
-from more.world.footprints import distance, footprint_distance, parts_at, radius, soup
-from more.world.suites import GENERATOR_VERSION, adversarial_filter
+from more.world.cases import Case, CaseObject, ccw, load_dir
+from more.world.footprints import footprint_distance, parts_at, radius
+from more.world.suites import GENERATOR_VERSION, adversarial_filter, write_suite
 from more.world.workspace import WORKSPACE
 from more.world.world import World
 
@@ -56,7 +55,6 @@ Parts = list[list[tuple[float, float]]]
 
 _GAPS = (0.001, 0.004)  # gap (m) each neighbour keeps from what it slides against, as in generate_adversarial
 _RING = 4  # the first neighbours slide against the target itself (generate_adversarial: 3)
-_NEAR = 0.01  # bounding-circle gap (m) below which exact polygon distances are computed
 _ATTEMPTS = 200  # rays tried per object before a layout is abandoned
 _CONTACT_TOL = 1e-4  # a sliding object stops within this distance (m) above its gap
 _CHOICES = 4  # placements found per neighbour; the one that hems in most of the target's outline is kept
@@ -194,18 +192,6 @@ def _put(shape: BlockShape, x: float, y: float, yaw: float, r: float) -> _Obj:
     return _Obj(shape, float(x), float(y), float(yaw), parts_at(shape, x, y, yaw), r)
 
 
-def _clearance(cand: _Obj, placed: list[_Obj]) -> float:
-    """Lower bound of the footprint distance from ``cand`` to ``placed`` (m), exact below ``_NEAR``
-    (``arrangements._clearance`` for any geometry)."""
-    bounds = [math.hypot(cand.x - p.x, cand.y - p.y) - cand.radius - p.radius for p in placed]
-    near = [p for p, lb in zip(placed, bounds, strict=True) if lb < _NEAR]
-    far = min((lb for lb in bounds if lb >= _NEAR), default=math.inf)
-    if not near:
-        return far
-    t = soup([q for p in near for q in p.parts], [(p.x, p.y) for p in near])
-    return min(far, distance(soup(cand.parts, [(cand.x, cand.y)]), t))
-
-
 def _slide_in(placed: list[_Obj], shape: BlockShape, r: float, angle: float, yaw: float, gap: float) -> _Obj | None:
     """Move ``shape`` along the ray from the target at ``angle`` (rad) inwards until it is ``gap`` from
     what is placed; every step is at most the clearance in excess of ``gap``, so nothing is crossed."""
@@ -331,12 +317,7 @@ def novel_suite(seed: int, n_cases: int | None = None, folder: str | os.PathLike
                                           name=lambda i: f"novel case {i}") as done:
             by_index = dict(done)
         cases = [by_index[i] for i in range(n_cases)]
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in out.glob("*.txt"):
-        stale.unlink()
-    for case in cases:
-        save(case, out / f"{case.name}.txt")
-    write_json(mpath, manifest)
+    write_suite(out, cases, manifest)
     return cases
 
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -141,13 +141,19 @@ def generated_cases(seed: int, adversarial: int, easy: int, folder: str, simple:
     cases = generate_filtered(seed, adversarial, "adversarial", workers) if adversarial else []
     cases += generate_filtered(seed, simple, "simple", workers) if simple else []
     cases += generate_suite(seed, easy, "easy") if easy else []
+    write_suite(out, cases, manifest)
+    return cases
+
+
+def write_suite(out: Path, cases: Sequence[Case], manifest: dict) -> None:
+    """``cases`` as the case files of ``out`` (any other case file there removed), then ``manifest``:
+    written last, so a folder with a manifest always holds the whole suite."""
     out.mkdir(parents=True, exist_ok=True)
     for stale in out.glob("*.txt"):
         stale.unlink()
     for case in cases:
         save(case, out / f"{case.name}.txt")
-    write_json(mpath, manifest)
-    return cases
+    write_json(out / "manifest.json", manifest)
 
 
 def _cached_prefix(parent: Path, manifest: dict) -> list[Case] | None:
