@@ -132,14 +132,18 @@ paper-check: $(CORE)
 	$(PY) -m pipelines.evaluate planner=ppn cases=paper_train trials=1 record=none resume=false out=$(PAPER_RUNS)/ppn-0
 	$(PY) -m reports.paper_check $(PAPER_RUNS) reports/paper_train
 
-# Table IV on all 22 novel hard cases (the default profile plays 3): MORE-10 through the simulated
-# reality under each perception, the pipeline's networks (about 10 min)
+# Table IV on all 22 novel hard cases (the default profile plays 3): MORE-10, MCTS-10 and the PPN
+# through the simulated reality under each perception, the pipeline's networks; then the suite's
+# hardness: MCTS-50 on it in simulation against the pipeline's MCTS-50 on the hard suite (about 30 min)
 NOVEL_RUNS := runs/manual/novel
+NOVEL_PLANNERS ?= more-10 mcts-10 ppn-0
 novel-check: $(CORE)
-	for p in truth reconstruct library; do \
-		$(PY) -m pipelines.real_eval planner=more planner.budget=10 perception=$$p cases=novel_hard limit=22 \
-			trials=1 record=none resume=false out=$(NOVEL_RUNS)/$$p/more-10 || exit 1; done
-	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check
+	for p in truth reconstruct library; do for r in $(NOVEL_PLANNERS); do \
+		$(PY) -m pipelines.real_eval planner=$${r%-*} planner.budget=$${r##*-} perception=$$p cases=novel_hard \
+			limit=22 trials=1 record=none resume=false out=$(NOVEL_RUNS)/$$p/$$r || exit 1; done; done
+	$(PY) -m pipelines.evaluate planner=mcts planner.budget=50 cases=novel_hard trials=1 record=none resume=false \
+		out=$(NOVEL_RUNS)/hardness/mcts-50
+	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check runs/evaluate/hard/mcts-50
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

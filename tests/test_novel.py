@@ -13,7 +13,7 @@ from more.world import arrangements, cases, footprints, novel
 from more.world.analytic_grasp import AnalyticGrasp
 from more.world.blocks import CYLINDER_RADIUS, PALETTE, SHAPES
 from more.world.cases import Case, CaseObject
-from more.world.suites import adversarial_filter
+from more.world.suites import adversarial_filter, two_push_filter
 from more.world.workspace import WORKSPACE
 
 SEED = 5
@@ -22,13 +22,13 @@ N_CASES = 2
 
 @pytest.fixture(scope="module")
 def suite_dir(tmp_path_factory):
-    """The suite of ``SEED`` (in this process: workers=1) and what ``adversarial_filter`` said of each
-    layout it was shown."""
+    """The suite of ``SEED`` (in this process: workers=1) and what its filter (``two_push_filter``) said
+    of each layout it was shown."""
     folder = tmp_path_factory.mktemp("novel") / f"novel-s{SEED}"
     verdicts: list[tuple[Case, bool]] = []
 
     def recording_filter(world, grasp):
-        accept = adversarial_filter(world, grasp)
+        accept = two_push_filter(world, grasp)
 
         def check(case: Case) -> bool:
             verdicts.append((case, accept(case)))
@@ -37,7 +37,7 @@ def suite_dir(tmp_path_factory):
         return check
 
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(novel, "adversarial_filter", recording_filter)
+        mp.setattr(novel, "two_push_filter", recording_filter)
         suite = novel.novel_suite(SEED, N_CASES, folder, workers=1)
     return folder, suite, verdicts
 
@@ -120,18 +120,24 @@ def test_generated_layouts_are_valid_and_tight() -> None:
         assert [o.shape for o in objs] == [f"n{k}" for k in range(len(objs))]
         colours = [tuple(round(255 * c) for c in o.rgb) for o in objs]
         assert colours[0] == PALETTE[0] and PALETTE[0] not in colours[1:] and len(set(colours)) == len(objs)
+        margin = arrangements.EDGE_MARGIN if i % 2 else novel.MARGIN  # odd cases: the target by an edge
         for o in objs:
             assert o.custom is not None and o.position[2] == pytest.approx(o.custom.height / 2 + 0.001)
             assert o.euler[:2] == (0.0, 0.0)
             pts = np.concatenate(footprints.footprint(o))
-            assert pts[:, 0].min() >= x0 + novel.MARGIN - 1e-9 and pts[:, 0].max() <= x1 - novel.MARGIN + 1e-9
-            assert pts[:, 1].min() >= y0 + novel.MARGIN - 1e-9 and pts[:, 1].max() <= y1 - novel.MARGIN + 1e-9
+            assert pts[:, 0].min() >= x0 + margin - 1e-9 and pts[:, 0].max() <= x1 - margin + 1e-9
+            assert pts[:, 1].min() >= y0 + margin - 1e-9 and pts[:, 1].max() <= y1 - margin + 1e-9
         for k in range(1, len(objs)):  # each slid in until it met an earlier one at its gap (1-4 mm)
             nearest = min(footprints.footprint_distance(objs[k], objs[j]) for j in range(k))
             assert 0.001 - 1e-9 <= nearest <= 0.004 + 1e-4 + 1e-9
         touching = [o for o in objs[1:] if footprints.footprint_distance(objs[0], o) <= 0.004 + 1e-4]
         assert len(touching) >= 4
-        assert math.dist(case.target.position[:2], WORKSPACE.center) <= 0.04
+        x, y = case.target.position[:2]
+        if i % 2:  # within one push of falling off a side (arrangements.EDGE)
+            side = min(x - x0, x1 - x, y - y0, y1 - y)
+            assert arrangements.EDGE[0] - 1e-9 <= side <= arrangements.EDGE[1] + 1e-9
+        else:
+            assert math.dist((x, y), WORKSPACE.center) <= 0.04
 
 
 def test_packing_measures_the_outline_near_neighbours() -> None:
@@ -200,3 +206,14 @@ def test_filter_refuses_a_free_target(world) -> None:
     assert not accept(free)
     world.load(free)
     assert AnalyticGrasp().evaluate(world.observe()).score > 0.8
+
+
+def test_the_suites_filter_refuses_a_target_that_one_push_frees(world) -> None:
+    """The hard suite's first cases (``generate_case`` under the hard suite's filter): no grasp frees
+    either target where it stands; one of the sampler's pushes frees adv-001's, so the novel suite's
+    filter refuses it, and none frees adv-000's: accepted (of the 22 hard cases it accepts 7, measured)."""
+    grasp = AnalyticGrasp()
+    hard = [arrangements.generate_case(0, i, "adversarial", accept=adversarial_filter(world, grasp)) for i in (0, 1)]
+    assert [c.name for c in hard] == ["adv-000", "adv-001"]
+    assert [adversarial_filter(world, grasp)(c) for c in hard] == [True, True]
+    assert [two_push_filter(world, grasp)(c) for c in hard] == [True, False]

@@ -345,3 +345,28 @@ def test_novel_table_and_checks_pair_each_perception_with_the_reconstruction(tmp
     main(str(runs), str(tmp_path / "out"))
     assert "| MORE-10 on reconstructions within +0.5 actions of the true shapes | **no** |" in (
         tmp_path / "out" / "REPORT.md").read_text()
+
+
+def test_novel_check_judges_the_suites_hardness_by_mcts50_counting_every_case(tmp_path):
+    """``make novel-check``'s hardness section: MCTS-50 on the novel suite against MCTS-50 on the hard
+    suite, at least as hard when its completion is no higher and its counted actions (an unsolved case
+    charged its actions plus the cap) no lower: the novel suite's unsolved case makes it the harder one
+    although its solved case took fewer actions; solving it turns the verdict."""
+    from reports.novel_check import main
+
+    runs = tmp_path / "novel"
+    _write(runs / "reconstruct", "more", 10, [("A", 1, 2, 1, 1.0, "g 1 2 3")])
+    _write(runs / "hardness", "mcts", 50, [("A", 1, 2, 1, 5.0, "p 1 2 3 4;g 1 2 3"), ("B", 0, 15, 0, 9.0, "p 1 2 3 4")])
+    _write(tmp_path / "hard", "mcts", 50, [("C", 1, 4, 1, 5.0, "p 1 2 3 4;g 1 2 3"), ("D", 1, 4, 1, 5.0, "g 1 2 3")])
+    main(str(runs), str(tmp_path / "out"), str(tmp_path / "hard" / "mcts-50"))
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    assert "| novel hard | MCTS-50 | 16.00 | 2.00 | 50.0% | 1 |" in text, text
+    assert "| generated hard | MCTS-50 | 4.00 | 4.00 | 100.0% | 0 |" in text
+    assert ("At least as hard for MCTS-50: yes (completion 50.0% against 100.0%, counted actions 16.00 against "
+            "4.00;") in text
+    _write(runs / "solved", "mcts", 50, [("A", 1, 2, 1, 5.0, "g 1 2 3"), ("B", 1, 3, 1, 9.0, "g 1 2 3")])
+    solved = (runs / "solved" / "mcts-50" / "episodes.csv").read_text()
+    (runs / "hardness" / "mcts-50" / "episodes.csv").write_text(solved)
+    main(str(runs), str(tmp_path / "out"), str(tmp_path / "hard" / "mcts-50"))
+    assert ("At least as hard for MCTS-50: **no** (completion 100.0% against 100.0%, counted actions 2.50 against "
+            "4.00;") in (tmp_path / "out" / "REPORT.md").read_text()

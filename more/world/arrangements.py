@@ -101,18 +101,22 @@ def _start(rng: Rng, n_objects: int, radius: float, margin: float,
     if n_objects < 1:
         raise ValueError(f"n_objects must be at least 1, got {n_objects}")
     shapes = [_SHAPE_NAMES[i] for i in rng.integers(len(_SHAPE_NAMES), size=n_objects)]
-    if edge is None:
-        xy = _in_disc(rng, WORKSPACE.center, radius)
-    else:
-        (x0, x1), (y0, y1) = WORKSPACE.bounds[0], WORKSPACE.bounds[1]
-        inset, along = float(rng.uniform(*edge)), float(rng.uniform(0.2, 0.8))
-        side = int(rng.integers(4))
-        xy = [(x0 + inset, y0 + along * (y1 - y0)), (x1 - inset, y0 + along * (y1 - y0)),
-              (x0 + along * (x1 - x0), y0 + inset), (x0 + along * (x1 - x0), y1 - inset)][side]
-    target = _place(shapes[0], *xy, _yaw(rng))
+    target = _place(shapes[0], *target_xy(rng, radius, edge), _yaw(rng))
     if not _inside(target, margin):
         raise _Crowded
     return shapes, target
+
+
+def target_xy(rng: Rng, radius: float, edge: tuple[float, float] | None = None) -> tuple[float, float]:
+    """A target's centre: within ``radius`` (m) of the workspace centre, or with ``edge`` = (near, far),
+    ``near``..``far`` metres from a random side of the table, along that side within its middle 60 %."""
+    if edge is None:
+        return _in_disc(rng, WORKSPACE.center, radius)
+    (x0, x1), (y0, y1) = WORKSPACE.bounds[0], WORKSPACE.bounds[1]
+    inset, along = float(rng.uniform(*edge)), float(rng.uniform(0.2, 0.8))
+    side = int(rng.integers(4))
+    return [(x0 + inset, y0 + along * (y1 - y0)), (x1 - inset, y0 + along * (y1 - y0)),
+            (x0 + along * (x1 - x0), y0 + inset), (x0 + along * (x1 - x0), y1 - inset)][side]
 
 
 def _to_case(placed: list[_Placed], rng: Rng, name: str) -> Case:

@@ -1,7 +1,7 @@
 """Novel objects: seeded prisms outside the paper's six shapes (random convex polygons, L, T and notched
 bars, cylinders and ellipses of other sizes), their tight arrangements around a target, and a cached
-suite of such arrangements filtered like the hard suite (``suites.adversarial_filter``), so that its
-target needs a push first.
+suite of such arrangements filtered harder than the hard suite (``suites.two_push_filter``: no single
+push frees the target), every odd one with its target by the table's edge as in the hard suite.
 
 Every shape is a ``blocks.custom_shape`` (declared in its case file by a ``shape`` line), 3-6 cm tall,
 its origin at the area centroid, which lies inside the footprint; its narrowest width is at most
@@ -23,12 +23,22 @@ import numpy as np
 
 from more.infra.fanout import Fanout
 from more.world.analytic_grasp import AnalyticGrasp
-from more.world.arrangements import MARGIN, _clearance, _Crowded, _in_disc, _inside, _retry, _yaw, rest_z
+from more.world.arrangements import (
+    EDGE,
+    EDGE_MARGIN,
+    MARGIN,
+    _clearance,
+    _Crowded,
+    _inside,
+    _retry,
+    _yaw,
+    rest_z,
+    target_xy,
+)
 from more.world.blocks import CYLINDER_RADIUS, PALETTE, BlockShape, custom_shape
 from more.world.cases import Case, CaseObject, ccw, load_dir
 from more.world.footprints import footprint_distance, parts_at, radius
-from more.world.suites import GENERATOR_VERSION, adversarial_filter, write_suite
-from more.world.workspace import WORKSPACE
+from more.world.suites import GENERATOR_VERSION, two_push_filter, write_suite
 from more.world.world import World
 
 NOVEL_KINDS = ("convex", "L", "T", "notched", "cylinder", "ellipse")
@@ -43,11 +53,11 @@ AREAS = (6e-4, 5e-3)
 """Footprint areas of novel shapes, m^2 (the paper's half-cube has 10 cm^2, its rect 40.5 cm^2)."""
 ROUND_SIDES = 24
 """Sides of a cylinder's or an ellipse's polygon (at most ``cases.PART_VERTICES[1]``)."""
-NOVEL_VERSION = 1
+NOVEL_VERSION = 4
 """Bump when the novel shapes or their packing change, so cached novel suites are regenerated."""
 MAX_OBJECTS = len(PALETTE)
 """At most one object per palette colour."""
-OBJECTS = (6, 10)
+OBJECTS = (8, 10)
 """Objects per case of ``novel_suite`` (uniform, inclusive)."""
 
 Rng = np.random.Generator
@@ -209,9 +219,10 @@ def _slide_in(placed: list[_Obj], shape: BlockShape, r: float, angle: float, yaw
 
 def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius: float = 0.04,
                    margin: float = MARGIN, accept: Callable[[Case], bool] | None = None,
-                   max_tries: int = 100) -> Case:
+                   max_tries: int = 100, edge: tuple[float, float] | None = None) -> Case:
     """``n_objects`` (1 to ``MAX_OBJECTS``) novel prisms ``n0``, ``n1``... of random kinds packed tight
-    round the target ``n0``, which stands within ``target_radius`` (m) of the workspace centre, as in
+    round the target ``n0``, which stands within ``target_radius`` (m) of the workspace centre, or with
+    ``edge`` = (near, far), that far from a side of the table (``arrangements.target_xy``), as in
     ``arrangements.generate_adversarial``: each neighbour slides in along a ray from the target until
     it is 1-4 mm from what is placed, the first ``_RING`` of them against the target itself; of
     ``_CHOICES`` such placements (rays in its own angular sector first, random yaws) the one that brings
@@ -226,7 +237,7 @@ def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius:
         kinds = rng.choice(NOVEL_KINDS, size=n_objects)
         shapes = [novel_shape(rng, str(k), f"n{i}") for i, k in enumerate(kinds)]
         radii = [radius(s) for s in shapes]
-        target = _put(shapes[0], *_in_disc(rng, WORKSPACE.center, target_radius), _yaw(rng), radii[0])
+        target = _put(shapes[0], *target_xy(rng, target_radius, edge), _yaw(rng), radii[0])
         if not _inside(target, margin):
             raise _Crowded
         placed = [target]
@@ -265,10 +276,12 @@ def generate_novel(rng: Rng, n_objects: int, name: str = "novel", target_radius:
 
 def novel_case(seed: int, index: int, accept: Callable[[Case], bool] | None = None, max_tries: int = 400) -> Case:
     """Case ``index`` (``novel-000``...) of the novel suite of ``seed``, from its own generator seeded
-    by (seed, index): ``OBJECTS`` objects, ``generate_novel``."""
+    by (seed, index): ``OBJECTS`` objects, ``generate_novel``; every odd case has its target by the
+    table's edge, as the hard suite's (``arrangements.EDGE``: within one push of falling off)."""
     rng = np.random.default_rng([seed, _SALT, index])
     n = int(rng.integers(OBJECTS[0], OBJECTS[1] + 1))
-    return generate_novel(rng, n, name=f"novel-{index:03d}", accept=accept, max_tries=max_tries)
+    edge = {"edge": EDGE, "margin": EDGE_MARGIN} if index % 2 else {}
+    return generate_novel(rng, n, name=f"novel-{index:03d}", accept=accept, max_tries=max_tries, **edge)
 
 
 # --- the suite ---------------------------------------------------------------------------------------
@@ -282,7 +295,7 @@ class _Generator:
 
 def _start_generator(seed: int) -> _Generator:
     world = World()
-    return _Generator(seed, world, adversarial_filter(world, AnalyticGrasp()))
+    return _Generator(seed, world, two_push_filter(world, AnalyticGrasp()))
 
 
 def _stop_generator(gen: _Generator) -> None:
@@ -295,7 +308,7 @@ def _generate_one(gen: _Generator, index: int) -> Case:
 
 def novel_suite(seed: int, n_cases: int | None = None, folder: str | os.PathLike[str] | None = None,
                 workers: int | None = None, *, n: int | None = None) -> list[Case]:
-    """``n_cases`` novel cases (``novel_case``), each filtered by ``suites.adversarial_filter`` with the
+    """``n_cases`` novel cases (``novel_case``), each filtered by ``suites.two_push_filter`` with the
     analytic grasp (a rejected layout is redrawn from the case's own generator, so case i depends on
     (seed, i) alone), generated on ``workers`` local processes (None: one per CPU). Written to
     ``folder`` with a manifest; a folder already holding this suite, or more cases of it, is read back.

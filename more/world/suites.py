@@ -18,6 +18,7 @@ from more.world.analytic_grasp import AnalyticGrasp
 from more.world.arrangements import EDGE, EDGE_MARGIN, KINDS, generate_adversarial, generate_case, generate_suite
 from more.world.cases import Case, load_dir, save
 from more.world.grasp import GraspEvaluator
+from more.world.pushes import SamplerConfig, sample_pushes
 from more.world.world import World
 
 PAPER_CASES = Path(__file__).resolve().parents[3] / "shared" / "paper-cases"
@@ -58,6 +59,30 @@ def adversarial_filter(world: World, grasp: GraspEvaluator, threshold: float = 0
         for xy, angle in tries:
             world.restore(start)
             if world.grasp(xy, angle, top).success:
+                return False
+        world.restore(start)
+        return True
+
+    return accept
+
+
+def two_push_filter(world: World, grasp: GraspEvaluator, threshold: float = 0.8,
+                    sampler: SamplerConfig | None = None) -> Callable[[Case], bool]:
+    """``adversarial_filter``, and no single push frees the target: of the sampler's candidates from
+    the start (its order fixed by a constant seed, so a case is accepted or not whatever came before),
+    none leaves the target graspable by ``grasp`` (best score above ``threshold``). A case it accepts
+    needs at least two pushes, which the adversarial filter alone does not ask (the novel suite's
+    MCTS-50 then freed most targets with one push)."""
+    base = adversarial_filter(world, grasp, threshold)
+
+    def accept(case: Case) -> bool:
+        if not base(case):
+            return False
+        start = world.snapshot()
+        for push in sample_pushes(world.observe(), np.random.default_rng(0), sampler or SamplerConfig()):
+            world.restore(start)
+            out = world.push(*push.to_world(world.workspace))
+            if out.valid and not out.fault and grasp.evaluate(world.observe()).score > threshold:
                 return False
         world.restore(start)
         return True
