@@ -211,7 +211,7 @@ def test_filter_refuses_a_free_target(world) -> None:
 def test_the_suites_filter_refuses_a_target_that_one_push_frees(world) -> None:
     """The hard suite's first cases (``generate_case`` under the hard suite's filter): no grasp frees
     either target where it stands; one of the sampler's pushes frees adv-001's, so the novel suite's
-    filter refuses it, and none frees adv-000's: accepted (of the 22 hard cases it accepts 7, measured)."""
+    filter refuses it, and none frees adv-000's: accepted."""
     grasp = AnalyticGrasp()
     hard = [arrangements.generate_case(0, i, "adversarial", accept=adversarial_filter(world, grasp)) for i in (0, 1)]
     assert [c.name for c in hard] == ["adv-000", "adv-001"]
