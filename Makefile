@@ -134,7 +134,8 @@ paper-check: $(CORE)
 
 # Table IV on all 22 novel hard cases (the default profile plays 3): MORE-10, MCTS-10 and the PPN
 # through the simulated reality under each perception, the pipeline's networks; then the suite's
-# hardness: MCTS-50 on it in simulation against the pipeline's MCTS-50 on the hard suite (about 30 min)
+# hardness: MCTS-50 on it in simulation against the pipeline's MCTS-50 on the hard suite. About 50 min
+# here: the nine robot-stage runs took 39 min (push_ms 31 ms just before), the library ones slowest
 NOVEL_RUNS := runs/manual/novel
 NOVEL_PLANNERS ?= more-10 mcts-10 ppn-0
 novel-check: $(CORE)

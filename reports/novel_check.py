@@ -17,6 +17,7 @@ import pandas as pd
 
 from more.evaluation.results import RunDir
 from more.infra.atomic import write_text
+from reports.build import _checks
 from reports.novel import novel_checks, novel_markdown, novel_runs, novel_table
 from reports.tables import _num, results_table, to_markdown
 
@@ -59,8 +60,7 @@ def main(runs: str, out: str, hard: str | None = None) -> None:
     table = novel_table(root)
     if table is None:
         raise SystemExit(f"no novel-object runs under {root} (<perception>/<planner>-<budget>/episodes.csv)")
-    checks = pd.DataFrame([(c, "-" if m is None else "yes" if m else "**no**", n) for c, m, n in novel_checks(root)],
-                          columns=["target (issue 31)", "met", "ours"])
+    checks = pd.DataFrame(_checks(novel_checks(root)), columns=["target (issue 31)", "met", "ours"])
     text = ("# Table IV on every novel hard case\n\n"
             f"`make novel-check`: each planner through `robot=sim_real` on the novel suite, the default profile's "
             f"networks and settings, runs in `{root}`.\n\n" + novel_markdown(table) + "\n" + to_markdown(checks)

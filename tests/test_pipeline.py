@@ -571,7 +571,7 @@ README_SKIP = {
     "make paper-check": "the paper's 63 cases (../shared) on the default profile's networks, minutes; "
                         "tests/test_report.py checks its report",
     "make novel-check": "22 novel cases x 3 planners x 3 perceptions, and MCTS-50 on them, on the default "
-                        "profile's networks (about 30 min); "
+                        "profile's networks (about 50 min); "
                         "tests/test_report.py checks its report",
 }
 
