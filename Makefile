@@ -134,17 +134,23 @@ paper-check: $(CORE)
 
 # Table IV on all 22 novel hard cases (the default profile plays 3): MORE-10, MCTS-10 and the PPN
 # through the simulated reality under each perception, the pipeline's networks; then the suite's
-# hardness: MCTS-50 on it in simulation against the pipeline's MCTS-50 on the hard suite. About 50 min
-# here: the nine robot-stage runs took 39 min (push_ms 31 ms just before), the library ones slowest
+# hardness: MCTS-50 on it in simulation, HARDNESS_TRIALS per case, against MCTS-50 on the hard suite
+# at as many (HARD_MCTS50: `make claim`'s 22 x 5; run it first). About 50 min for the nine robot-stage
+# runs and the report (they took 39 min at push_ms 31 ms), the library ones slowest, and about 45 min
+# for the five MCTS-50 trials (push_ms 33 ms)
 NOVEL_RUNS := runs/manual/novel
 NOVEL_PLANNERS ?= more-10 mcts-10 ppn-0
+HARDNESS_TRIALS ?= 5
+HARD_MCTS50 ?= runs/claim-profile/runs/evaluate/hard/mcts-50
 novel-check: $(CORE)
+	@test -f $(HARD_MCTS50)/episodes.csv || { echo "no $(HARD_MCTS50)/episodes.csv: run make claim first \
+		(its MCTS-50 on the hard suite is the hardness reference), or pass HARD_MCTS50=<run folder>"; exit 1; }
 	for p in truth reconstruct library; do for r in $(NOVEL_PLANNERS); do \
 		$(PY) -m pipelines.real_eval planner=$${r%-*} planner.budget=$${r##*-} perception=$$p cases=novel_hard \
 			limit=22 trials=1 record=none resume=false out=$(NOVEL_RUNS)/$$p/$$r || exit 1; done; done
-	$(PY) -m pipelines.evaluate planner=mcts planner.budget=50 cases=novel_hard trials=1 record=none resume=false \
-		out=$(NOVEL_RUNS)/hardness/mcts-50
-	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check runs/evaluate/hard/mcts-50
+	$(PY) -m pipelines.evaluate planner=mcts planner.budget=50 cases=novel_hard trials=$(HARDNESS_TRIALS) \
+		record=none resume=false out=$(NOVEL_RUNS)/hardness/mcts-50
+	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check $(HARD_MCTS50)
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

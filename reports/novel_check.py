@@ -1,20 +1,23 @@
 """Table IV on every novel hard case (``make novel-check``): MORE-10, MCTS-10 and the PPN through
 ``robot=sim_real`` on all 22 cases of ``cases=novel_hard`` under each perception (the default
 profile's ``novel_eval`` stages play MORE-10 on its first 3), with the pipeline's networks and
-settings; and the suite's hardness: MCTS-50 on it in simulation (true shapes, no perception) beside
-the pipeline's MCTS-50 on the generated hard suite. Writes ``reports/novel_check/REPORT.md`` from the
-runs (``<runs>/<perception>/<planner>-<budget>/``, ``<runs>/hardness/mcts-50/``):
+settings; and the suite's hardness: MCTS-50 on it in simulation (true shapes, no perception), 5 trials
+per case, beside the claim's MCTS-50 on the generated hard suite (22 x 5, ``make claim``). Writes
+``reports/novel_check/REPORT.md`` from the runs (``<runs>/<perception>/<planner>-<budget>/``,
+``<runs>/hardness/mcts-50/``):
 
-    python -m reports.novel_check runs/manual/novel reports/novel_check runs/evaluate/hard/mcts-50
+    python -m reports.novel_check runs/manual/novel reports/novel_check runs/claim-profile/runs/evaluate/hard/mcts-50
 """
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
 import pandas as pd
 
+from more.evaluation.metrics import counted_actions
 from more.evaluation.results import RunDir
 from more.infra.atomic import write_text
 from reports.build import _checks
@@ -33,26 +36,46 @@ def unsolved_lines(root: Path) -> list[str]:
     return lines
 
 
+SE_FACTOR = 2.0
+"""Standard errors of the difference the novel suite's counted actions may fall below the hard suite's."""
+
+
+def _counted_se(run: RunDir) -> float:
+    """Standard error of the mean counted actions over the run's cases (each case its trials' mean)."""
+    per_case = counted_actions(run.episodes(), run.action_cap())
+    return float(per_case.std(ddof=1) / math.sqrt(len(per_case))) if len(per_case) > 1 else math.nan
+
+
 def hardness_lines(novel: Path, hard: Path) -> list[str]:
-    """MCTS-50 on the novel suite (``novel``) beside MCTS-50 on the hard suite (``hard``): every case
-    counted (an unsolved trial charged the action cap), and the verdict "at least as hard": MCTS-50
-    completes no more of the novel suite and needs no fewer counted actions per case on it."""
+    """MCTS-50 on the novel suite (``novel``) beside MCTS-50 on the hard suite (``hard``), every case
+    counted (an unsolved trial charged the action cap). "At least as hard": MCTS-50 completes no more
+    of the novel suite, and its counted actions per case there are not lower by more than
+    ``SE_FACTOR`` standard errors of the difference, the noise allowance of the claim's "no more
+    actions than" (the suites hold other cases, so the error is unpaired:
+    sqrt(se_novel^2 + se_hard^2), each over cases). The verdict by the means alone is given too."""
     head = "## The novel suite's hardness for MCTS-50 (simulation, true shapes)\n"
     missing = [str(p) for p in (novel, hard) if not (p / "episodes.csv").is_file()]
     if missing:
         return [head, f"No run in {', '.join(missing)}.\n"]
-    table = results_table([RunDir(novel, "mcts", 50), RunDir(hard, "mcts", 50)], {})
+    runs = [RunDir(novel, "mcts", 50), RunDir(hard, "mcts", 50)]
+    table = results_table(runs, {})
+    errors = [_counted_se(run) for run in runs]
     rows = [{"suite": suite, "method": r.method, "counted actions": _num(r.counted, "{:.2f}"),
-             "actions (solved cases)": _num(r.actions, "{:.2f}"), "completion": _num(r.completion, "{:.1%}"),
+             "+- SE over cases": _num(se, "{:.2f}"),
+             "actions (paper's measure)": _num(r.actions, "{:.2f}"), "completion": _num(r.completion, "{:.1%}"),
              "unsolved cases": str(int(r.unsolved)), "time per case": _num(r.time_s, "{:.2f} s"),
              "cases x trials": f"{int(r.cases)} x {int(r.trials)}"}
-            for suite, r in zip(("novel hard", "generated hard"), table.itertuples(), strict=True)]
+            for suite, r, se in zip(("novel hard", "generated hard"), table.itertuples(), errors, strict=True)]
     (ca, cb), (a, b) = table["completion"], table["counted"]
-    verdict = "yes" if ca <= cb and a >= b else "**no**"
-    return [head, f"`{novel}` against `{hard}` (the pipeline's `evaluate_mcts@hard-50`).\n",
+    se = math.hypot(*errors)
+    within = ca <= cb and (a - b >= -SE_FACTOR * se if not math.isnan(se) else a >= b)
+    means = ca <= cb and a >= b
+    return [head, f"`{novel}` against `{hard}`.\n",
             to_markdown(pd.DataFrame(rows)), "",
-            f"At least as hard for MCTS-50: {verdict} (completion {ca:.1%} against {cb:.1%}, counted actions "
-            f"{a:.2f} against {b:.2f}; both needed: no higher completion, no fewer counted actions).\n"]
+            f"At least as hard for MCTS-50: {'yes' if within else '**no**'} (completion {ca:.1%} against {cb:.1%}, "
+            f"no higher needed; counted actions {a:.2f} against {b:.2f}, {a - b:+.2f} +- {se:.2f} (SE), not lower by "
+            f"more than {SE_FACTOR:g} SE needed). By the means alone: {'yes' if means else '**no**'} (no higher "
+            f"completion, no fewer counted actions).\n"]
 
 
 def main(runs: str, out: str, hard: str | None = None) -> None:

@@ -350,8 +350,10 @@ def test_novel_table_and_checks_pair_each_perception_with_the_reconstruction(tmp
 def test_novel_check_judges_the_suites_hardness_by_mcts50_counting_every_case(tmp_path):
     """``make novel-check``'s hardness section: MCTS-50 on the novel suite against MCTS-50 on the hard
     suite, at least as hard when its completion is no higher and its counted actions (an unsolved case
-    charged its actions plus the cap) no lower: the novel suite's unsolved case makes it the harder one
-    although its solved case took fewer actions; solving it turns the verdict."""
+    charged its actions plus the cap) are not lower by more than 2 standard errors of the difference: the
+    novel suite's unsolved case makes it the harder one although its solved case took fewer actions;
+    solving it turns the verdict; half an action fewer within the noise passes, which the means alone
+    would not."""
     from reports.novel_check import main
 
     runs = tmp_path / "novel"
@@ -360,13 +362,25 @@ def test_novel_check_judges_the_suites_hardness_by_mcts50_counting_every_case(tm
     _write(tmp_path / "hard", "mcts", 50, [("C", 1, 4, 1, 5.0, "p 1 2 3 4;g 1 2 3"), ("D", 1, 4, 1, 5.0, "g 1 2 3")])
     main(str(runs), str(tmp_path / "out"), str(tmp_path / "hard" / "mcts-50"))
     text = (tmp_path / "out" / "REPORT.md").read_text()
-    assert "| novel hard | MCTS-50 | 16.00 | 2.00 | 50.0% | 1 |" in text, text
-    assert "| generated hard | MCTS-50 | 4.00 | 4.00 | 100.0% | 0 |" in text
-    assert ("At least as hard for MCTS-50: yes (completion 50.0% against 100.0%, counted actions 16.00 against "
-            "4.00;") in text
+    # counted actions per case: novel A 2, B 15 + 15 (SE 14.00 over the two), generated C and D 4 (SE 0)
+    assert "| novel hard | MCTS-50 | 16.00 | 14.00 | 2.00 | 50.0% | 1 |" in text, text
+    assert "| generated hard | MCTS-50 | 4.00 | 0.00 | 4.00 | 100.0% | 0 |" in text
+    assert ("At least as hard for MCTS-50: yes (completion 50.0% against 100.0%, no higher needed; counted actions "
+            "16.00 against 4.00, +12.00 +- 14.00 (SE)") in text
     _write(runs / "solved", "mcts", 50, [("A", 1, 2, 1, 5.0, "g 1 2 3"), ("B", 1, 3, 1, 9.0, "g 1 2 3")])
     solved = (runs / "solved" / "mcts-50" / "episodes.csv").read_text()
     (runs / "hardness" / "mcts-50" / "episodes.csv").write_text(solved)
     main(str(runs), str(tmp_path / "out"), str(tmp_path / "hard" / "mcts-50"))
-    assert ("At least as hard for MCTS-50: **no** (completion 100.0% against 100.0%, counted actions 2.50 against "
-            "4.00;") in (tmp_path / "out" / "REPORT.md").read_text()
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    # counted 2.5 (SE 0.5 over A 2, B 3) against 4.0 (SE 0): 1.5 lower, more than 2 SE of the difference
+    assert ("At least as hard for MCTS-50: **no** (completion 100.0% against 100.0%, no higher needed; counted "
+            "actions 2.50 against 4.00, -1.50 +- 0.50 (SE)") in text
+    assert "By the means alone: **no**" in text
+    _write(runs / "near", "mcts", 50, [("A", 1, 3, 1, 5.0, "g 1 2 3"), ("B", 1, 4, 1, 9.0, "g 1 2 3")])
+    near = (runs / "near" / "mcts-50" / "episodes.csv").read_text()
+    (runs / "hardness" / "mcts-50" / "episodes.csv").write_text(near)
+    main(str(runs), str(tmp_path / "out"), str(tmp_path / "hard" / "mcts-50"))
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    # 3.5 (SE 0.5) against 4.0: 0.5 lower, within 2 SE; the means alone say no
+    assert "At least as hard for MCTS-50: yes" in text and "-0.50 +- 0.50 (SE)" in text
+    assert "By the means alone: **no**" in text
