@@ -32,7 +32,7 @@ export PYTHONPYCACHEPREFIX := $(abspath $(VENV))/pycache
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 export PYTHONUNBUFFERED := 1
 
-.PHONY: setup demo repro repro-clock models prune-lock full claim paper-check novel-check test test-all bench lint view view-web screenshot readme constraints clean
+.PHONY: setup demo repro repro-clock models prune-lock full claim paper-check novel-check ppn-edge-study test test-all bench lint view view-web screenshot readme constraints clean
 
 $(CORE): pyproject.toml constraints.txt
 	test -x $(PY) || python3.11 -m venv $(VENV) || python3 -m venv $(VENV)
@@ -151,6 +151,24 @@ novel-check: $(CORE)
 	$(PY) -m pipelines.evaluate planner=mcts planner.budget=50 cases=novel_hard trials=$(HARDNESS_TRIALS) \
 		record=none resume=false out=$(NOVEL_RUNS)/hardness/mcts-50
 	$(PY) -m reports.novel_check $(NOVEL_RUNS) reports/novel_check $(HARD_MCTS50)
+
+# Issue 28's PPN study: the pipeline's push network against one trained (both stages, the profile's
+# epochs) on its data plus MCTS-300 episodes of 30 new edge-target arrangements (tools/edge_arrangements.py),
+# each played with the report's settings; runs in runs/manual/ppn_edge, report in reports/ppn_edge
+# (about 20 min here; `make paper-check` first for the pipeline's row on the paper's cases)
+EDGE := runs/manual/ppn_edge
+EDGE_DATA := data=[runs/push_data,$(EDGE)/push_data]
+EDGE_EVAL := planner.prior.model_dir=$(EDGE)/stage2 trials=1 record=none resume=false
+ppn-edge-study: $(CORE)
+	$(PY) tools/edge_arrangements.py $(EDGE)/arrangements
+	$(PY) -m pipelines.collect_push cases=dir cases.path=$(EDGE)/arrangements '~cases.n_cases' 'switches=[0]' \
+		trials=2 workers=2 out=$(EDGE)/push_data
+	$(PY) -m pipelines.train_ppn '$(EDGE_DATA)' out=$(EDGE)/stage1
+	$(PY) -m pipelines.train_ppn train=ppn_stage2 '$(EDGE_DATA)' train.init=$(EDGE)/stage1/model.pt out=$(EDGE)/stage2
+	for s in hard simple paper_train; do $(PY) -m pipelines.evaluate planner=ppn cases=$$s $(EDGE_EVAL) \
+		out=$(EDGE)/eval/$$s/ppn-0 || exit 1; done
+	$(PY) -m pipelines.evaluate planner=more planner.budget=10 cases=hard $(EDGE_EVAL) out=$(EDGE)/eval/hard/more-10
+	$(PY) -m reports.ppn_edge $(EDGE) reports/ppn_edge
 
 test: setup
 	$(PY) -m pytest -m "not slow" -q

@@ -570,6 +570,8 @@ README_SKIP = {
     "make readme": "rewrites README.md's tables from reports/out (tests/test_readme.py checks them)",
     "make paper-check": "the paper's 63 cases (../shared) on the default profile's networks, minutes; "
                         "tests/test_report.py checks its report",
+    "make ppn-edge-study": "collects, trains and evaluates a second push network (about 20 min); "
+                           "tests/test_ppn_edge.py checks its parts",
     "make novel-check": "22 novel cases x 3 planners x 3 perceptions, and MCTS-50 on them at 5 trials, on the "
                         "default profile's networks (about 95 min); "
                         "tests/test_report.py checks its report",
