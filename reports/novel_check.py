@@ -68,8 +68,9 @@ def hardness_lines(novel: Path, hard: Path) -> list[str]:
             for suite, r, se in zip(("novel hard", "generated hard"), table.itertuples(), errors, strict=True)]
     (ca, cb), (a, b) = table["completion"], table["counted"]
     se = math.hypot(*errors)
-    within = ca <= cb and (a - b >= -SE_FACTOR * se if not math.isnan(se) else a >= b)
-    means = ca <= cb and a >= b
+    no_higher = ca <= cb + 1e-12  # means of per-case fractions, summed in other orders: allow rounding
+    within = no_higher and (a - b >= -SE_FACTOR * se if not math.isnan(se) else a >= b)
+    means = no_higher and a >= b
     return [head, f"`{novel}` against `{hard}`.\n",
             to_markdown(pd.DataFrame(rows)), "",
             f"At least as hard for MCTS-50: {'yes' if within else '**no**'} (completion {ca:.1%} against {cb:.1%}, "
