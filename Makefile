@@ -136,8 +136,8 @@ paper-check: $(CORE)
 # through the simulated reality under each perception, the pipeline's networks; then the suite's
 # hardness: MCTS-50 on it in simulation, HARDNESS_TRIALS per case, against MCTS-50 on the hard suite
 # at as many (HARD_MCTS50: `make claim`'s 22 x 5; run it first). About 50 min for the nine robot-stage
-# runs and the report (they took 39 min at push_ms 31 ms), the library ones slowest, and about 45 min
-# for the five MCTS-50 trials (push_ms 33 ms)
+# runs and the report (they took 39 min at push_ms 31 ms), the library ones slowest, and about 60 min
+# for the five MCTS-50 trials (58 min at push_ms 33-34 ms)
 NOVEL_RUNS := runs/manual/novel
 NOVEL_PLANNERS ?= more-10 mcts-10 ppn-0
 HARDNESS_TRIALS ?= 5

@@ -573,7 +573,7 @@ README_SKIP = {
     "make ppn-edge-study": "collects, trains and evaluates a second push network (about 20 min); "
                            "tests/test_ppn_edge.py checks its parts",
     "make novel-check": "22 novel cases x 3 planners x 3 perceptions, and MCTS-50 on them at 5 trials, on the "
-                        "default profile's networks (about 95 min); "
+                        "default profile's networks (about 110 min); "
                         "tests/test_report.py checks its report",
 }
 
