@@ -571,7 +571,7 @@ README_SKIP = {
     "make paper-check": "the paper's 63 cases (../shared) on the default profile's networks, minutes; "
                         "tests/test_report.py checks its report",
     "make ppn-edge-study": "collects, trains and evaluates a second push network (about 20 min); "
-                           "tests/test_ppn_edge.py checks its parts",
+                           "tests/test_ppn_edge.py and tests/test_report.py check its parts",
     "make novel-check": "22 novel cases x 3 planners x 3 perceptions, and MCTS-50 on them at 5 trials, on the "
                         "default profile's networks (about 110 min); "
                         "tests/test_report.py checks its report",

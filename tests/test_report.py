@@ -347,6 +347,21 @@ def test_novel_table_and_checks_pair_each_perception_with_the_reconstruction(tmp
         tmp_path / "out" / "REPORT.md").read_text()
 
 
+def test_the_ppn_edge_report_sets_each_pipeline_run_beside_the_studys(tmp_path, monkeypatch):
+    """``make ppn-edge-study``'s report: a row per network and run, the unsolved cases named, every case
+    counted; a suite neither network played has no row."""
+    from reports.ppn_edge import main
+
+    monkeypatch.chdir(tmp_path)
+    _write(tmp_path / "runs/evaluate/hard", "ppn", 0, [("c0", 1, 2, 1, 0.2), ("c1", 0, 15, 0, 0.2)])
+    _write(tmp_path / "study/eval/hard", "ppn", 0, [("c0", 1, 2, 1, 0.2), ("c1", 1, 2, 1, 0.2)])
+    main("study", "out")
+    text = (tmp_path / "out" / "REPORT.md").read_text()
+    assert "| hard | PPN | pipeline | 2.00 | 16.00 | 50.0% | c1 | 2 x 1 |" in text, text
+    assert "| hard | PPN | + edge data | 2.00 | 2.00 | 100.0% | none | 2 x 1 |" in text
+    assert "| simple |" not in text
+
+
 def test_novel_check_judges_the_suites_hardness_by_mcts50_counting_every_case(tmp_path):
     """``make novel-check``'s hardness section: MCTS-50 on the novel suite against MCTS-50 on the hard
     suite, at least as hard when its completion is no higher and its counted actions (an unsolved case

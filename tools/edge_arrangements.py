@@ -22,8 +22,8 @@ from more.world.suites import training_suite
 def write_edge_arrangements(out: Path, n: int = 30, skip: int = 30) -> list[str]:
     """Write ``n`` odd arrangements after the first ``skip`` into ``out``; returns their names."""
     out.mkdir(parents=True, exist_ok=True)
-    cases = training_suite(seed=1, n_cases=skip + 2 * n)[skip:]
-    edge = [c for c in cases if int(c.name.rsplit("-", 1)[1]) % 2]
+    cases = training_suite(seed=1, n_cases=skip + 2 * n)  # conf/cases/train_generated.yaml's seed
+    edge = [c for i, c in enumerate(cases) if i >= skip and i % 2]
     for case in edge:
         save(case, out / f"{case.name}.txt")
     return [c.name for c in edge]
