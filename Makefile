@@ -170,11 +170,14 @@ ppn-edge-study: $(CORE)
 	$(PY) -m pipelines.evaluate planner=more planner.budget=10 cases=hard $(EDGE_EVAL) out=$(EDGE)/eval/hard/more-10
 	$(PY) -m reports.ppn_edge $(EDGE) reports/ppn_edge
 
+# Two pytest workers, one per core (tests/conftest.py: the tiny pipeline's chain on one, the rest of the
+# suite beside it), each test one torch thread so that the two never oversubscribe the cores
+PYTEST := OMP_NUM_THREADS=1 $(PY) -m pytest -n 2 --dist loadgroup -q
 test: setup
-	$(PY) -m pytest -m "not slow" -q
+	$(PYTEST) -m "not slow"
 
 test-all: setup
-	$(PY) -m pytest -q
+	$(PYTEST)
 
 bench: $(CORE)
 	$(PY) -m more.bench

@@ -12,6 +12,18 @@ from more.world.suites import PAPER_CASES
 from more.world.world import World
 
 
+@pytest.hookimpl(tryfirst=True)  # before xdist's loadgroup reads the marks
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The tests on the tiny pipeline (tests/test_pipeline.py's ``tiny`` fixture, the suite's longest
+    chain: minutes of stages, then the README's commands) go first and as one xdist group: under
+    `make test`'s two workers (``-n 2 --dist loadgroup``) one worker runs that chain while the other
+    takes the rest of the suite, test by test, and the first to finish helps with what is left."""
+    tiny = [item for item in items if "tiny" in getattr(item, "fixturenames", ())]
+    for item in tiny:
+        item.add_marker(pytest.mark.xdist_group("tiny"))
+    items[:] = tiny + [item for item in items if item not in tiny]
+
+
 @pytest.fixture(scope="module")
 def world():
     w = World()
