@@ -105,6 +105,7 @@ def test_local_pool_collection_equals_serial(job, serial, tmp_path):
 
 
 @pytest.mark.slow  # a local Ray instance and two collections: ~1 min
+@pytest.mark.xdist_group("ray")  # under make test-all's two workers, one local Ray instance at a time
 def test_ray_collection_equals_serial_and_extends_a_local_folder(job, serial, tmp_path):
     ray = pytest.importorskip("ray")
 
@@ -134,6 +135,7 @@ def test_dead_local_worker_names_the_item_and_errors_surface():
 
 
 @pytest.mark.slow  # starts a local Ray instance: 10-60 s
+@pytest.mark.xdist_group("ray")  # under make test-all's two workers, one local Ray instance at a time
 def test_dead_ray_actor_names_the_item():
     pytest.importorskip("ray")
     from ray import cloudpickle  # noqa: PLC0415 -- Ray's own copy pickles what it sends
